@@ -2,6 +2,10 @@
 //! generation, benchmarks, sweeps, reports). Each subcommand lives in its own
 //! module; this file only parses the command line and dispatches.
 
+mod bench;
+mod gen_primitives;
+mod sweep;
+
 use clap::{Parser, Subcommand};
 
 /// Repository automation for DynoFluxBench.
@@ -13,9 +17,20 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Generate the motion-primitive sets (or print their statistics with --stats).
+    GenPrimitives(gen_primitives::GenPrimitivesArgs),
+    /// Run a benchmark profile (quick, paper or a file) with the release harness and print the table.
+    Bench(bench::BenchArgs),
+    /// Run a parameter sweep file with the release harness; records are tagged with the swept values.
+    Sweep(sweep::SweepArgs),
+}
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
-    match cli.command {}
+    match cli.command {
+        Command::GenPrimitives(args) => gen_primitives::run(args),
+        Command::Bench(args) => bench::run(&args),
+        Command::Sweep(args) => sweep::run(&args),
+    }
 }

@@ -37,6 +37,8 @@ pub struct CarWithTrailer {
 }
 
 impl Default for CarWithTrailer {
+    // 1.047198 is Dynobench's rounded value of pi/3, kept digit for digit.
+    #[allow(clippy::approx_constant)]
     fn default() -> Self {
         Self {
             dt: 0.1,

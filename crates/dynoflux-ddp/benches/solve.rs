@@ -1,0 +1,95 @@
+//! Solver speed: Crocoddyl's unicycle example (the anchor: Crocoddyl 3.2.1
+//! FDDP needs 0.23 / 0.43 / 0.86 ms for T = 50 / 100 / 200; BoxFDDP with
+//! |u| <= 0.5 needs 4.0 ms at T = 50 and does not converge at 100 and 200),
+//! and a repair-sized problem: unicycle1, K = 150, a discontinuous guess,
+//! 10 static and 5 moving discs.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::hint::black_box;
+
+use common::{CROCO_X0, CrocoUnicycle, CrocoUnicycleCost, croco_warm_start, repair_problem};
+use criterion::{Criterion, criterion_group, criterion_main};
+use dynoflux_ddp::{DynamicsCurvature, RepairCost, Solution, SolverOptions, Workspace, solve_with};
+use dynoflux_dynamics::RobotKind;
+
+fn report(name: &str, sol: &Solution) {
+    eprintln!(
+        "{name}: {:?}, {} iterations, {} trials, cost {:.6}, max gap {:.1e}, one solve {:.3} ms",
+        sol.status,
+        sol.iterations,
+        sol.line_search_trials,
+        sol.cost,
+        sol.max_gap,
+        sol.solve_time.as_secs_f64() * 1e3
+    );
+}
+
+fn unicycle(c: &mut Criterion) {
+    let mut group = c.benchmark_group("crocoddyl_unicycle");
+    let cases = [
+        ("fddp", CrocoUnicycle::unbounded(), DynamicsCurvature::GaussNewton, vec![50, 100, 200]),
+        ("box_gauss_newton", CrocoUnicycle::bounded(0.5), DynamicsCurvature::GaussNewton, vec![50]),
+        ("box_full_ddp", CrocoUnicycle::bounded(0.5), DynamicsCurvature::FiniteDifference, vec![50, 100, 200]),
+    ];
+    for (name, model, curvature, horizons) in cases {
+        for steps in horizons {
+            let (xs, us) = croco_warm_start(steps);
+            let options = SolverOptions { max_iter: 200, dynamics_curvature: curvature, ..SolverOptions::default() };
+            let mut ws = Workspace::default();
+            let sol = solve_with(&mut ws, &model, &CrocoUnicycleCost, &CROCO_X0, 0.0, &xs, &us, &options).unwrap();
+            report(&format!("{name} T={steps}"), &sol);
+            group.bench_function(format!("{name}/T={steps}"), |b| {
+                b.iter(|| {
+                    solve_with(&mut ws, &model, &CrocoUnicycleCost, black_box(&CROCO_X0), 0.0, &xs, &us, &options)
+                        .unwrap()
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+fn repair(c: &mut Criterion) {
+    let model = RobotKind::Unicycle1.model();
+    let (field, xs, us, start, goal) = repair_problem(2024);
+    let cost = RepairCost::for_model(model.as_ref(), &goal, Some([[-3.0, -3.0], [3.0, 3.0]]), Some(&field)).unwrap();
+    let mut group = c.benchmark_group("repair");
+    for (name, options) in [
+        ("unicycle1_K150_gauss_newton", SolverOptions::repair()),
+        (
+            "unicycle1_K150_full_ddp",
+            SolverOptions { dynamics_curvature: DynamicsCurvature::FiniteDifference, ..SolverOptions::repair() },
+        ),
+    ] {
+        let mut ws = Workspace::default();
+        let sol = solve_with(&mut ws, model.as_ref(), &cost, &start, 0.0, &xs, &us, &options).unwrap();
+        report(name, &sol);
+        let mut grad = [0.0; 3];
+        let min = (0..=150)
+            .map(|k| field.signed_distance_at(&sol.states[k * 3..(k + 1) * 3], k as f64 * 0.1, &mut grad))
+            .fold(f64::MAX, f64::min);
+        eprintln!("{name}: min clearance {min:.4} m, goal distance {:.4}", model.distance(&sol.states[450..], &goal));
+        group.bench_function(name, |b| {
+            b.iter(|| solve_with(&mut ws, model.as_ref(), &cost, black_box(&start), 0.0, &xs, &us, &options).unwrap())
+        });
+    }
+    group.finish();
+}
+
+trait At {
+    fn signed_distance_at(&self, x: &[f64], t: f64, grad: &mut [f64]) -> f64;
+}
+impl<F: dynoflux_ddp::DistanceField> At for F {
+    fn signed_distance_at(&self, x: &[f64], t: f64, grad: &mut [f64]) -> f64 {
+        self.signed_distance(x, t, 1e9, grad)
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
+    targets = unicycle, repair
+}
+criterion_main!(benches);

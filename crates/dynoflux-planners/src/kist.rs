@@ -1,0 +1,369 @@
+//! KIST, the KInodynamic Space-Time planner (planners.md section 3.4):
+//! ST-RRT* sampling, a feasible forward tree grown with PROP and random
+//! action rollouts, a reverse tree of delta-discontinuity-bounded primitives
+//! (BEST), and a greedy completion from an approximate tree connection. No
+//! trajectory optimisation.
+//!
+//! One iteration: draw a conditional space-time sample (goal roots are added
+//! at the start and whenever the window grows) and grow one tree towards it,
+//! the trees alternating as in ST-Db-RRT:
+//! - forward: with probability `p_rollout` (default 0.1, our choice) a random
+//!   action rollout from the nearest time-consistent node, otherwise Expand
+//!   with PROP (the `ceil(log(|T| + 1))` nearest nodes try their best
+//!   primitives rolled out feasibly from the node);
+//! - reverse: Expand with BEST.
+//!
+//! No connection is attempted: the trees count as connected when a new node
+//! has a time-consistent node of the other tree within `delta` (`d_Q`). Each
+//! connected pair `(forward node, reverse node)` starts the completion once:
+//! a greedy weighted-A* search over feasible PROP pieces from the forward
+//! node, guided by the reverse branch from the connection to its goal root
+//! (the waypoints). A search state targets the first waypoint it has not yet
+//! come within `delta` of; its priority is
+//! `g + w * (max(t_lb(q, waypoint), t_waypoint - t) + c2g(waypoint))`, with
+//! `g` the time since the connection, `c2g` the reverse branch's remaining
+//! time and `w` = `heuristic_weight`. With `w > 1` a state that is ahead of
+//! the reverse branch's schedule ranks better after waiting, so the search
+//! follows the branch's timing (which dodged the moving obstacles). The open
+//! list holds at most `queue_size` states (|Q| = 500, the paper's value;
+//! the worst are dropped); each expansion checks at most `max_tries` of the
+//! children ordered by priority and keeps `completion_branching` valid ones;
+//! the search stops after `completion_expansions` expansions (our choice).
+//! The completion's states live in a scratch tree; if one enters the goal
+//! region, the forward branch plus the completion branch is the solution,
+//! otherwise sampling goes on. A forward piece that enters the goal region
+//! by itself is a solution too.
+//!
+//! Anytime: after a solution the window is fixed at its arrival time, the
+//! reverse tree stops below it, only forward pieces that can still beat it
+//! are added and connections whose goal root arrives later are skipped.
+
+use std::collections::{BTreeSet, HashSet};
+use std::time::Instant;
+
+use dynoflux_dynamics::random::unit;
+use rand_chacha::ChaCha8Rng;
+
+use crate::expand::{ExpandContext, Policy, expand};
+use crate::outcome::{Outcome, Stats, Status};
+use crate::params::{ParamError, ParamSpec, ParamValues};
+use crate::planner::{Planner, Problem};
+use crate::repair::checked_solution;
+use crate::rollout::{
+    Added, ForwardCheck, GrownTrees, Priority, add_piece, branch_controls, default_rollout_duration, expand_prop,
+    prop_candidates, random_rollout,
+};
+use crate::sampler::TimeWindow;
+use crate::st_db_rrt::{add_goal_roots, precheck};
+use crate::termination::Termination;
+use crate::tree::{Edge, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
+
+/// The parameters of KIST and their defaults.
+pub const KIST_PARAMS: &[ParamSpec] = &[
+    ParamSpec { name: "delta", unit: "model distance", default: 0.3, min: 0.01, max: 5.0, integer: false, doc: "discontinuity bound of a reverse-tree jump and of the tree connection" },
+    ParamSpec { name: "lambda", unit: "1", default: 0.2, min: 0.0, max: 0.99, integer: false, doc: "weight of time in the space-time pseudometric" },
+    ParamSpec { name: "batch", unit: "samples", default: 1200.0, min: 1.0, max: 1e7, integer: true, doc: "samples per goal-region batch b" },
+    ParamSpec { name: "range_factor", unit: "1", default: 1.7, min: 1.01, max: 10.0, integer: false, doc: "growth factor f of the time upper bound per batch" },
+    ParamSpec { name: "max_tries", unit: "primitives", default: 16.0, min: 1.0, max: 1e5, integer: true, doc: "primitives tried per node in one expansion" },
+    ParamSpec { name: "goal_roots", unit: "roots", default: 4.0, min: 1.0, max: 1e3, integer: true, doc: "goal roots added per window (at start and per growth)" },
+    ParamSpec { name: "p_rollout", unit: "1", default: 0.1, min: 0.0, max: 1.0, integer: false, doc: "probability that a forward expansion is a random action rollout" },
+    ParamSpec { name: "rollout_t_max", unit: "s", default: 0.0, min: 0.0, max: 100.0, integer: false, doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)" },
+    ParamSpec { name: "queue_size", unit: "states", default: 500.0, min: 1.0, max: 1e6, integer: true, doc: "bound |Q| on the completion's open list" },
+    ParamSpec { name: "completion_expansions", unit: "expansions", default: 200.0, min: 1.0, max: 1e6, integer: true, doc: "most expansions of one completion search" },
+    ParamSpec { name: "completion_branching", unit: "children", default: 4.0, min: 1.0, max: 1e3, integer: true, doc: "valid children kept per completion expansion" },
+    ParamSpec { name: "heuristic_weight", unit: "1", default: 2.0, min: 0.0, max: 100.0, integer: false, doc: "weight w of the guide's cost-to-goal in the completion priority" },
+];
+
+/// How many nearby nodes of the other tree a connection test looks at.
+const CONNECT_NEIGHBOURS: usize = 4;
+
+/// The KIST planner.
+#[derive(Clone, Debug)]
+pub struct Kist {
+    params: ParamValues,
+}
+
+impl Default for Kist {
+    fn default() -> Self {
+        Self { params: ParamValues::defaults("kist", KIST_PARAMS) }
+    }
+}
+
+/// One waypoint of the guiding reverse branch.
+struct Waypoint {
+    q: Vec<f64>,
+    step: i64,
+    /// Time [s] from here to the branch's goal root.
+    to_goal: f64,
+}
+
+/// The completion's settings for one run.
+struct Completion<'a> {
+    problem: &'a Problem<'a>,
+    delta: f64,
+    max_tries: usize,
+    queue_size: usize,
+    expansions: usize,
+    branching: usize,
+    weight: f64,
+}
+
+impl Completion<'_> {
+    /// The first waypoint at or after `j` that `q` has not come within `delta` of.
+    fn advance(&self, guide: &[Waypoint], mut j: usize, q: &[f64]) -> usize {
+        let model = self.problem.model;
+        while j + 1 < guide.len() && model.distance(q, &guide[j].q) <= self.delta {
+            j += 1;
+        }
+        j
+    }
+
+    /// The priority of a state at `(q, step)` targeting waypoint `j`, for a
+    /// search that started at `step0`.
+    fn priority(&self, guide: &[Waypoint], j: usize, q: &[f64], step: i64, step0: i64) -> f64 {
+        let model = self.problem.model;
+        let dt = model.dt();
+        let w = &guide[j];
+        let reach = model.lower_bound_time(q, &w.q).max((w.step - step) as f64 * dt);
+        (step - step0) as f64 * dt + self.weight * (reach + w.to_goal)
+    }
+
+    /// The greedy search from forward node `f` guided by the reverse branch
+    /// from `r` to its root. Returns the scratch tree and its goal node.
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        &self,
+        fwd: &SpaceTimeTree,
+        f: u32,
+        rev: &SpaceTimeTree,
+        r: u32,
+        check: &ForwardCheck<'_>,
+        stats: &mut Stats,
+    ) -> Option<(SpaceTimeTree, u32)> {
+        let model = self.problem.model;
+        let (dt, nx) = (model.dt(), model.nx());
+        let guide: Vec<Waypoint> = {
+            let ids = rev.branch(r);
+            let root_step = rev.nodes[*ids.last()? as usize].step;
+            ids.iter()
+                .map(|&i| {
+                    let step = rev.nodes[i as usize].step;
+                    Waypoint { q: rev.q(i).to_vec(), step, to_goal: (root_step - step) as f64 * dt }
+                })
+                .collect()
+        };
+        let step0 = fwd.nodes[f as usize].step;
+        let mut local = SpaceTimeTree::new(TreeDirection::Forward, fwd.metric().clone(), nx);
+        local.add(fwd.q(f), step0, None, Edge::Root).ok()?;
+        let j0 = self.advance(&guide, 0, fwd.q(f));
+        let mut target = vec![j0];
+        let mut open = BTreeSet::new();
+        open.insert((Priority(self.priority(&guide, j0, fwd.q(f), step0, step0)), 0u32));
+        for _ in 0..self.expansions {
+            let Some((_, s)) = open.pop_first() else { break };
+            let q = local.q(s).to_vec();
+            let (step, j) = (local.nodes[s as usize].step, target[s as usize]);
+            let mut children: Vec<(f64, u32, usize, Vec<f64>)> =
+                prop_candidates(model, self.problem.library, &q, self.delta)
+                    .into_iter()
+                    .map(|(i, states)| {
+                        let n = states.len() / nx - 1;
+                        let landing = &states[n * nx..];
+                        let jc = self.advance(&guide, j, landing);
+                        (self.priority(&guide, jc, landing, step + n as i64, step0), i, jc, states)
+                    })
+                    .collect();
+            children.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let mut kept = 0;
+            for (key, i, jc, states) in children.into_iter().take(self.max_tries) {
+                stats.primitive_applications += 1;
+                let checked = check.check(&states, step, stats);
+                if checked.steps < states.len() / nx - 1 && !checked.goal {
+                    continue;
+                }
+                let controls = self.problem.library.set.primitives[i as usize].controls();
+                let Some(added) = add_piece(&mut local, model, s, controls, &states, checked, self.delta) else {
+                    continue;
+                };
+                if added.goal {
+                    return Some((local, added.node));
+                }
+                target.push(jc);
+                open.insert((Priority(key), added.node));
+                if open.len() > self.queue_size {
+                    open.pop_last();
+                }
+                kept += 1;
+                if kept == self.branching {
+                    break;
+                }
+            }
+        }
+        None
+    }
+}
+
+impl Kist {
+    /// Plans like [`Planner::solve`] and also returns both trees (for tests
+    /// that replay the forward tree's edges, and for pictures). The trees are
+    /// `None` when the problem was refused before searching.
+    pub fn solve_with_trees(
+        &self,
+        problem: &Problem<'_>,
+        termination: &Termination,
+        rng: &mut ChaCha8Rng,
+    ) -> (Outcome, Option<GrownTrees>) {
+        let started = Instant::now();
+        let mut stats = Stats::default();
+        if let Some(status) = precheck(problem) {
+            return (Outcome::empty(status, stats), None);
+        }
+        let p = &self.params;
+        let (delta, lambda) = (p.get("delta"), p.get("lambda"));
+        let max_tries = p.get("max_tries") as usize;
+        let p_rollout = p.get("p_rollout");
+        let t_max = match p.get("rollout_t_max") {
+            t if t > 0.0 => t,
+            _ => default_rollout_duration(problem.model),
+        };
+        let completion = Completion {
+            problem,
+            delta,
+            max_tries,
+            queue_size: p.get("queue_size") as usize,
+            expansions: p.get("completion_expansions") as usize,
+            branching: p.get("completion_branching") as usize,
+            weight: p.get("heuristic_weight"),
+        };
+        let model = problem.model;
+        let (dt, nx, nu) = (model.dt(), model.nx(), model.nu());
+        let world = problem.world();
+        let (lo, hi) = (world.min(), world.max());
+        let metric = SpaceTimeMetric::new(model, lambda, true);
+        let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), nx);
+        let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, nx);
+        let _ = fwd.add(problem.start(), 0, None, Edge::Root);
+        let mut window =
+            TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"));
+        let n_roots = p.get("goal_roots") as usize;
+        add_goal_roots(problem, &mut rev, window.lower, window.upper, n_roots, rng);
+
+        let mut outcome = Outcome::empty(Status::NoSolution, Stats::default());
+        let mut best_steps: Option<i64> = None;
+        let mut tried: HashSet<(u32, u32)> = HashSet::new();
+        let mut iterations = 0u64;
+        while !termination.should_stop(started, iterations, outcome.solutions.len()) {
+            iterations += 1;
+            let before = window.upper;
+            let Some(sample) = window.sample(model, rng, lo, hi, problem.start(), problem.goal(), 100) else {
+                continue;
+            };
+            if window.upper > before {
+                add_goal_roots(problem, &mut rev, before, window.upper, n_roots, rng);
+            }
+            let step = (sample.t / dt).round() as i64;
+            let check = ForwardCheck {
+                model,
+                world,
+                goal: problem.goal(),
+                goal_tolerance: problem.goal_tolerance(),
+                best_steps,
+            };
+            // The connected pair, if this iteration's new node has one.
+            let mut pair = None;
+            let mut goal_node = None;
+            if iterations % 2 == 1 {
+                let added: Option<Added> = if unit(rng) < p_rollout {
+                    let mut near = Vec::new();
+                    fwd.nearest_consistent(model, &sample.q, step, 1, &mut near);
+                    near.first().and_then(|&v| random_rollout(&mut fwd, &check, v, t_max, delta, rng, &mut stats))
+                } else {
+                    expand_prop(&mut fwd, &check, problem.library, &sample.q, step, delta, max_tries, &mut stats)
+                };
+                let Some(added) = added else { continue };
+                if added.goal {
+                    goal_node = Some(branch_controls(&fwd, nu, added.node));
+                } else {
+                    let f = added.node;
+                    let (q, s) = (fwd.q(f).to_vec(), fwd.nodes[f as usize].step);
+                    let mut near = Vec::new();
+                    rev.nearest_consistent(model, &q, s, CONNECT_NEIGHBOURS, &mut near);
+                    pair = near.into_iter().find(|&r| model.distance(rev.q(r), &q) <= delta).map(|r| (f, r));
+                }
+            } else {
+                if rev.is_empty() {
+                    continue;
+                }
+                let ctx = ExpandContext {
+                    model,
+                    world,
+                    reverse_world: world,
+                    library: problem.library,
+                    delta,
+                    max_tries,
+                    start: problem.start(),
+                    goal: problem.goal(),
+                    best_steps,
+                };
+                let Some(r) = expand(&mut rev, &ctx, &sample.q, step, Policy::Best, rng, &mut stats) else {
+                    continue;
+                };
+                let (q, s) = (rev.q(r).to_vec(), rev.nodes[r as usize].step);
+                let mut near = Vec::new();
+                fwd.nearest_consistent(model, &q, s, CONNECT_NEIGHBOURS, &mut near);
+                pair = near.into_iter().find(|&f| model.distance(fwd.q(f), &q) <= delta).map(|f| (f, r));
+            }
+            let controls = match (goal_node, pair) {
+                (Some(controls), _) => controls,
+                (None, Some((f, r))) => {
+                    let root = rev.nodes[r as usize].root;
+                    if best_steps.is_some_and(|b| rev.nodes[root as usize].step >= b) || !tried.insert((f, r)) {
+                        continue;
+                    }
+                    let Some((local, g)) = completion.run(&fwd, f, &rev, r, &check, &mut stats) else { continue };
+                    branch_controls(&fwd, nu, f).and_then(|mut c| {
+                        c.extend(branch_controls(&local, nu, g)?);
+                        Some(c)
+                    })
+                }
+                (None, None) => continue,
+            };
+            let Some(controls) = controls else { continue };
+            let found_at = started.elapsed().as_secs_f64();
+            if let Some(sol) = checked_solution(problem.scenario, model, &controls, found_at, &mut stats) {
+                let k = (sol.cost / dt).round() as i64;
+                if best_steps.is_none_or(|b| k < b) {
+                    best_steps = Some(k);
+                    window.tighten(sol.cost);
+                    outcome.trace.push((sol.found_at, sol.cost));
+                    outcome.solutions.push(sol);
+                }
+            }
+        }
+        stats.iterations = iterations;
+        stats.forward_nodes = fwd.len() as u64;
+        stats.reverse_nodes = rev.len() as u64;
+        stats.search_time = started.elapsed().as_secs_f64();
+        outcome.status = if outcome.solutions.is_empty() { Status::NoSolution } else { Status::Solved };
+        outcome.stats = stats;
+        (outcome, Some(GrownTrees { forward: fwd, reverse: rev }))
+    }
+}
+
+impl Planner for Kist {
+    fn name(&self) -> &'static str {
+        "kist"
+    }
+
+    fn params(&self) -> &ParamValues {
+        &self.params
+    }
+
+    fn set_param(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
+        self.params.set(name, value)
+    }
+
+    fn solve(&self, problem: &Problem<'_>, termination: &Termination, rng: &mut ChaCha8Rng) -> Outcome {
+        self.solve_with_trees(problem, termination, rng).0
+    }
+}

@@ -1,0 +1,42 @@
+//! Kinodynamic planners for known dynamic environments, and the space-time
+//! toolbox they share.
+//!
+//! The toolbox (planners.md section 2): space-time trees on the model's time
+//! grid with time-consistent nearest neighbours (`tree`), the
+//! pseudometric `(1 - lambda) d_Q + lambda |dt|`, conditional sampling with
+//! progressive goal-region expansion (`sampler`), Expand / Connect with the
+//! RAND, BEST and PROP policies (`expand`), and the DDP repair of
+//! discontinuity-bounded paths followed by the independent checker
+//! (`repair`). Planners: [`NaiveDbRrt`] and [`StDbRrt`], behind the
+//! [`Planner`] trait; [`make_planner`] builds one by name.
+//!
+//! Units: seconds for times, the model's distance `d_Q` for `delta`;
+//! node times are whole steps of the model's `dt` from the start at `t = 0`.
+//! All randomness comes from the `ChaCha8Rng` passed to `solve`.
+
+pub mod expand;
+pub mod kist;
+pub mod library;
+pub mod naive_db_rrt;
+pub mod outcome;
+pub mod params;
+pub mod planner;
+pub mod registry;
+pub mod repair;
+pub mod rollout;
+pub mod sampler;
+pub mod st_db_rrt;
+pub mod st_gbrrt;
+pub mod termination;
+pub mod tree;
+
+pub use kist::Kist;
+pub use library::MotionLibrary;
+pub use naive_db_rrt::NaiveDbRrt;
+pub use outcome::{Outcome, Solution, Stats, Status};
+pub use params::{ParamError, ParamSpec, ParamValues};
+pub use planner::{Planner, Problem};
+pub use registry::{UnknownPlanner, make_planner, planner_names};
+pub use st_db_rrt::StDbRrt;
+pub use st_gbrrt::StGbrrt;
+pub use termination::Termination;

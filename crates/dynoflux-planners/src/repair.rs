@@ -1,0 +1,198 @@
+//! From two tree branches to a checked trajectory: assemble the
+//! discontinuity-bounded guess on the time grid, repair it with the DDP
+//! (time-dependent collision costs at each node's time) and keep it only if
+//! the independent checker accepts it.
+
+use std::time::Instant;
+
+use dynoflux_collision::World;
+use dynoflux_ddp::{DistanceField, RepairCost, SolverOptions};
+use dynoflux_dynamics::Dynamics;
+use dynoflux_scenario::{Scenario, Trajectory};
+
+use crate::expand::applied_states;
+use crate::library::MotionLibrary;
+use crate::outcome::{Solution, Stats};
+use crate::tree::{Edge, SpaceTimeTree};
+
+/// The collision world as the DDP's distance field: the signed distance of
+/// the robot's footprint at `(x, t)` to the obstacles, with its gradient.
+pub struct WorldField<'a> {
+    /// Obstacles (bounds are a separate cost term).
+    pub world: &'a World,
+    /// The robot.
+    pub model: &'a dyn Dynamics,
+}
+
+impl DistanceField for WorldField<'_> {
+    fn signed_distance(&self, x: &[f64], t: f64, cutoff: f64, grad: &mut [f64]) -> f64 {
+        let p = self.world.signed_distance(self.model, x, t, cutoff);
+        let n = grad.len();
+        grad.copy_from_slice(&p.gradient[..n]);
+        p.distance
+    }
+}
+
+/// A guess on the time grid: `(K + 1) * nx` states and `K * nu` controls,
+/// state `k` at `k * dt`; it has gaps where the path jumps.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Guess {
+    /// States, flat.
+    pub states: Vec<f64>,
+    /// Controls, flat.
+    pub controls: Vec<f64>,
+}
+
+impl Guess {
+    pub(crate) fn push_interpolated(&mut self, model: &dyn Dynamics, from: &[f64], to: &[f64], steps: usize) {
+        let mut buf = vec![0.0; model.nx()];
+        for j in 1..=steps {
+            model.interpolate(from, to, j as f64 / steps as f64, &mut buf);
+            self.states.extend_from_slice(&buf);
+            self.controls.extend_from_slice(model.neutral_control());
+        }
+    }
+}
+
+/// Appends the forward branch root -> `node` of `tree` to `guess` (the root's
+/// state first if `guess` is empty).
+pub fn push_forward_branch(
+    model: &dyn Dynamics,
+    library: &MotionLibrary<'_>,
+    tree: &SpaceTimeTree,
+    node: u32,
+    guess: &mut Guess,
+) {
+    let nx = model.nx();
+    let mut ids = tree.branch(node);
+    ids.reverse();
+    if guess.states.is_empty() {
+        guess.states.extend_from_slice(tree.q(ids[0]));
+    }
+    for w in ids.windows(2) {
+        let (p, c) = (w[0], w[1]);
+        match &tree.nodes[c as usize].edge {
+            Edge::Primitive { index, offset, jump_steps } => {
+                let applied = applied_states(model, library, *index, offset);
+                let n = applied.len() / nx - 1;
+                guess.push_interpolated(model, tree.q(p), &applied[..nx], *jump_steps as usize);
+                guess.states.extend_from_slice(&applied[nx..]);
+                guess.controls.extend_from_slice(library.set.primitives[*index as usize].controls());
+                debug_assert_eq!(n, library.set.primitives[*index as usize].n_steps());
+            }
+            Edge::Rollout { start, len } => {
+                let nu = model.nu();
+                let controls = &tree.controls[*start as usize..*start as usize + *len as usize * nu];
+                let states = model.rollout(tree.q(p), controls);
+                guess.states.extend_from_slice(&states[nx..]);
+                guess.controls.extend_from_slice(controls);
+            }
+            Edge::Root => unreachable!("only roots have no parent"),
+        }
+    }
+}
+
+/// Appends the reverse branch `node` -> its goal root (the states after
+/// `node`) to `guess`.
+pub fn push_reverse_branch(
+    model: &dyn Dynamics,
+    library: &MotionLibrary<'_>,
+    tree: &SpaceTimeTree,
+    node: u32,
+    guess: &mut Guess,
+) {
+    let nx = model.nx();
+    let ids = tree.branch(node);
+    for w in ids.windows(2) {
+        let (c, p) = (w[0], w[1]);
+        match &tree.nodes[c as usize].edge {
+            Edge::Primitive { index, offset, jump_steps } => {
+                let applied = applied_states(model, library, *index, offset);
+                let n = applied.len() / nx - 1;
+                guess.states.extend_from_slice(&applied[nx..]);
+                guess.controls.extend_from_slice(library.set.primitives[*index as usize].controls());
+                guess.push_interpolated(model, &applied[n * nx..], tree.q(p), *jump_steps as usize);
+            }
+            Edge::Rollout { start, len } => {
+                let nu = model.nu();
+                let controls = &tree.controls[*start as usize..*start as usize + *len as usize * nu];
+                let states = model.rollout(tree.q(c), controls);
+                guess.states.extend_from_slice(&states[nx..]);
+                guess.controls.extend_from_slice(controls);
+            }
+            Edge::Root => unreachable!("only roots have no parent"),
+        }
+    }
+}
+
+/// The guess forward branch `a` -> gap -> reverse branch `b`, where the gap
+/// (`b.step - a.step` steps) is filled by interpolation.
+pub fn assemble(
+    model: &dyn Dynamics,
+    library: &MotionLibrary<'_>,
+    forward: &SpaceTimeTree,
+    a: u32,
+    reverse: &SpaceTimeTree,
+    b: u32,
+) -> Guess {
+    let mut g = Guess::default();
+    push_forward_branch(model, library, forward, a, &mut g);
+    let gap = reverse.nodes[b as usize].step - forward.nodes[a as usize].step;
+    g.push_interpolated(model, forward.q(a), reverse.q(b), gap.max(0) as usize);
+    push_reverse_branch(model, library, reverse, b, &mut g);
+    g
+}
+
+/// Turns flat states/controls into a checked solution: the controls are
+/// rolled out exactly from the start, the trajectory is cut at the first
+/// state within the goal tolerance, and the independent checker must accept
+/// it. `None` if it does not.
+pub fn checked_solution(
+    scenario: &Scenario,
+    model: &dyn Dynamics,
+    controls: &[f64],
+    found_at: f64,
+    stats: &mut Stats,
+) -> Option<Solution> {
+    let (nx, nu) = (model.nx(), model.nu());
+    let states = model.rollout(scenario.start(), controls);
+    let k_total = controls.len() / nu;
+    let k_goal = (1..=k_total)
+        .find(|&k| model.distance(&states[k * nx..(k + 1) * nx], scenario.goal()) <= scenario.goal_tolerance())?;
+    let states = states[..(k_goal + 1) * nx].to_vec();
+    let controls = controls[..k_goal * nu].to_vec();
+    let traj = Trajectory::new(
+        scenario.robot(),
+        states.chunks(nx).map(<[f64]>::to_vec).collect(),
+        controls.chunks(nu).map(<[f64]>::to_vec).collect(),
+    );
+    let report = dynoflux_scenario::check(scenario, &traj);
+    if !report.is_valid() {
+        stats.checker_rejections += 1;
+        return None;
+    }
+    Some(Solution { cost: k_goal as f64 * model.dt(), dt: model.dt(), states, controls, found_at })
+}
+
+/// Repairs `guess` with the DDP and checks the result. Counts the call, its
+/// iterations and its time in `stats`.
+pub fn repair(
+    scenario: &Scenario,
+    model: &dyn Dynamics,
+    guess: &Guess,
+    max_iter: usize,
+    started: Instant,
+    stats: &mut Stats,
+) -> Option<Solution> {
+    let t = Instant::now();
+    let field = WorldField { world: scenario.world(), model };
+    let bounds = [scenario.world().min(), scenario.world().max()];
+    let cost = RepairCost::for_model(model, scenario.goal(), Some(bounds), Some(&field)).ok()?;
+    let options = SolverOptions { max_iter, ..SolverOptions::repair() };
+    let result = dynoflux_ddp::solve(model, &cost, scenario.start(), 0.0, &guess.states, &guess.controls, &options);
+    stats.ddp_calls += 1;
+    stats.optimization_time += t.elapsed().as_secs_f64();
+    let sol = result.ok()?;
+    stats.ddp_iterations += sol.iterations as u64;
+    checked_solution(scenario, model, &sol.controls, started.elapsed().as_secs_f64(), stats)
+}

@@ -1,0 +1,368 @@
+//! Feasible forward growth for the optimisation-free planners (KIST,
+//! ST-GBRRT): random action rollouts, PROP from one node, and the check that
+//! makes a rolled-out piece an exact tree edge.
+//!
+//! Every forward edge these planners add is an `Edge::Rollout`: its controls
+//! are stored in the tree's control buffer and replaying them from the
+//! parent's state with `Dynamics::rollout` gives the child's state bit for
+//! bit. A piece is checked state by state at its own time (`step * dt` from
+//! the start): the model's state bounds (the car's hitch limit included), the
+//! world box, collisions with static and moving obstacles, and, like the
+//! independent checker, the 9 interior sub-steps of every step (pose
+//! interpolated, obstacles at the sub-step's time), so that a branch the tree
+//! accepts also passes the checker. The first state within the goal
+//! tolerance ends a piece (that node is a solution). Once a solution exists,
+//! a piece also ends before the first state that can no longer beat it
+//! (`t + t_lb(q, goal) >= best`).
+//!
+//! Random action rollout (planners.md section 2.3): a control drawn
+//! uniformly in the model's control box, held for a duration drawn uniformly
+//! in `[0, t_max]` and rounded to whole steps (at least one). The piece is
+//! cut at its last valid state; it is rejected if not even its first step is
+//! valid. Default `t_max` per robot ([`default_rollout_duration`]): 2 s for
+//! the unicycles and the car (up to 1 m at their top speed of 0.5 m/s), 0.3 s
+//! for the planar rotor (30 of its 10 ms steps: held thrusts diverge fast).
+
+use dynoflux_collision::World;
+use dynoflux_dynamics::random::uniform;
+use dynoflux_dynamics::{Dynamics, RobotKind};
+use dynoflux_scenario::SUBSTEPS;
+use rand_chacha::ChaCha8Rng;
+
+use crate::library::MotionLibrary;
+use crate::outcome::Stats;
+use crate::tree::{Edge, SpaceTimeTree, expand_k};
+
+/// The two trees of a finished run, for inspection (tests, pictures).
+pub struct GrownTrees {
+    /// The feasible forward tree from the start (every edge `Edge::Rollout`).
+    pub forward: SpaceTimeTree,
+    /// The reverse tree of discontinuity-bounded primitives from goal roots.
+    pub reverse: SpaceTimeTree,
+}
+
+/// The default longest random action [s] for a model: 2 s for the unicycles
+/// and the car, 0.3 s for the planar rotor, 20 steps for an unknown model.
+pub fn default_rollout_duration(model: &dyn Dynamics) -> f64 {
+    match RobotKind::from_dynobench_id(model.id()) {
+        Ok(RobotKind::PlanarRotor) => 0.3,
+        Ok(_) => 2.0,
+        Err(_) => 20.0 * model.dt(),
+    }
+}
+
+/// A random action: `n` copies of one control drawn uniformly in the control
+/// box, `n = max(1, round(d / dt))` with `d` uniform in `[0, t_max]` [s].
+/// Flat, `n * nu`.
+pub fn random_action(model: &dyn Dynamics, t_max: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
+    let nu = model.nu();
+    let (lo, hi) = (model.control_lower(), model.control_upper());
+    let u: Vec<f64> = (0..nu).map(|i| uniform(rng, lo[i], hi[i])).collect();
+    let d = uniform(rng, 0.0, t_max.max(0.0));
+    let n = ((d / model.dt()).round() as usize).max(1);
+    u.repeat(n)
+}
+
+/// What the forward checker needs: the model, the world, the goal region and
+/// the best arrival so far.
+pub struct ForwardCheck<'a> {
+    /// Robot model.
+    pub model: &'a dyn Dynamics,
+    /// All obstacles (static and moving).
+    pub world: &'a World,
+    /// Goal state.
+    pub goal: &'a [f64],
+    /// Goal tolerance in `d_Q`.
+    pub goal_tolerance: f64,
+    /// Arrival step of the best solution so far, if any.
+    pub best_steps: Option<i64>,
+}
+
+/// The valid part of a rolled-out piece.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Checked {
+    /// Number of valid steps from the first state (0: nothing valid).
+    pub steps: usize,
+    /// Whether the state after `steps` steps is within the goal tolerance.
+    pub goal: bool,
+}
+
+impl ForwardCheck<'_> {
+    /// Checks `states` (flat, `n + 1` states; the first, already valid, at
+    /// step `first_step`) and returns the longest valid prefix, cut at the
+    /// first goal state. Counts footprint checks in `stats.collision_checks`.
+    pub fn check(&self, states: &[f64], first_step: i64, stats: &mut Stats) -> Checked {
+        let model = self.model;
+        let (nx, dt) = (model.nx(), model.dt());
+        let n = states.len() / nx - 1;
+        // Bounds, goal and improvement potential: cheap, no collision query.
+        let mut limit = n;
+        let mut goal_at = None;
+        for k in 1..=n {
+            let x = &states[k * nx..(k + 1) * nx];
+            if model.state_violation(x) > 0.0 {
+                limit = k - 1;
+                break;
+            }
+            let step = first_step + k as i64;
+            if model.distance(x, self.goal) <= self.goal_tolerance && self.best_steps.is_none_or(|b| step < b) {
+                limit = k;
+                goal_at = Some(k);
+                break;
+            }
+            let hopeless = self
+                .best_steps
+                .is_some_and(|b| step as f64 * dt + model.lower_bound_time(x, self.goal) >= b as f64 * dt);
+            if hopeless {
+                limit = k - 1;
+                break;
+            }
+        }
+        if limit == 0 {
+            return Checked { steps: 0, goal: false };
+        }
+        // States at their own times (world box included).
+        let t1 = (first_step + 1) as f64 * dt;
+        let hit = self.world.first_collision(model, &states[nx..(limit + 1) * nx], t1, dt);
+        stats.collision_checks += hit.map_or(limit, |i| i + 1) as u64;
+        let mut valid = hit.unwrap_or(limit);
+        // Interior sub-steps of the steps between valid states, as the checker does.
+        for k in 0..valid {
+            let (a, b) = (&states[k * nx..(k + 1) * nx], &states[(k + 1) * nx..(k + 2) * nx]);
+            let t_a = (first_step + k as i64) as f64 * dt;
+            stats.collision_checks += SUBSTEPS as u64;
+            if self.world.max_penetration_on_segment(model, a, b, t_a, dt, SUBSTEPS) > 0.0 {
+                valid = k;
+                break;
+            }
+        }
+        Checked { steps: valid, goal: goal_at == Some(valid) && valid > 0 }
+    }
+}
+
+/// A feasible piece added to a tree.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Added {
+    /// The new node.
+    pub node: u32,
+    /// Whether it lies in the goal region.
+    pub goal: bool,
+}
+
+/// Adds the first `checked.steps` steps of `controls` rolled out from
+/// `parent` as one `Edge::Rollout` node, unless it is a duplicate (closer
+/// than `delta / 2` in the tree's pseudometric to an existing node; goal
+/// nodes are never duplicates). `states` is the rollout of `controls` from
+/// the parent's state.
+pub fn add_piece(
+    tree: &mut SpaceTimeTree,
+    model: &dyn Dynamics,
+    parent: u32,
+    controls: &[f64],
+    states: &[f64],
+    checked: Checked,
+    delta: f64,
+) -> Option<Added> {
+    let (nx, nu) = (model.nx(), model.nu());
+    let m = checked.steps;
+    if m == 0 {
+        return None;
+    }
+    let landing = &states[m * nx..(m + 1) * nx];
+    let step = tree.nodes[parent as usize].step + m as i64;
+    if !checked.goal
+        && let Some((_, d)) = tree.nearest_any(model, landing, step)
+        && d < 0.5 * delta
+    {
+        return None;
+    }
+    let start = tree.controls.len();
+    tree.controls.extend_from_slice(&controls[..m * nu]);
+    let edge = Edge::Rollout { start: start as u32, len: m as u32 };
+    match tree.add(landing, step, Some(parent), edge) {
+        Ok(node) => Some(Added { node, goal: checked.goal }),
+        Err(_) => {
+            tree.controls.truncate(start);
+            None
+        }
+    }
+}
+
+/// A random action rollout from `node`, cut at its last valid state.
+/// Counts `stats.rollouts`.
+#[allow(clippy::too_many_arguments)]
+pub fn random_rollout(
+    tree: &mut SpaceTimeTree,
+    check: &ForwardCheck<'_>,
+    node: u32,
+    t_max: f64,
+    delta: f64,
+    rng: &mut ChaCha8Rng,
+    stats: &mut Stats,
+) -> Option<Added> {
+    let model = check.model;
+    stats.rollouts += 1;
+    let controls = random_action(model, t_max, rng);
+    let q = tree.q(node).to_vec();
+    let states = model.rollout(&q, &controls);
+    let checked = check.check(&states, tree.nodes[node as usize].step, stats);
+    add_piece(tree, model, node, &controls, &states, checked, delta)
+}
+
+/// The applicable primitives at `q` (forward lookup within `delta`), each
+/// rolled out from `q` itself: `(primitive index, states)`.
+pub fn prop_candidates(model: &dyn Dynamics, library: &MotionLibrary<'_>, q: &[f64], delta: f64) -> Vec<(u32, Vec<f64>)> {
+    let mut applicable = Vec::new();
+    library.forward.query(q, delta, &mut applicable);
+    applicable.into_iter().map(|i| (i, model.rollout(q, library.set.primitives[i as usize].controls()))).collect()
+}
+
+/// PROP from one node: the applicable primitives' controls are rolled out
+/// from `node`, ordered by the pseudometric distance of their end state to
+/// the target `(target, target_step)`, and the first (of at most
+/// `max_tries`) whose whole rollout is valid (or that enters the goal region
+/// on the way) and is no duplicate is added.
+#[allow(clippy::too_many_arguments)]
+pub fn prop_from(
+    tree: &mut SpaceTimeTree,
+    check: &ForwardCheck<'_>,
+    library: &MotionLibrary<'_>,
+    node: u32,
+    target: &[f64],
+    target_step: i64,
+    delta: f64,
+    max_tries: usize,
+    stats: &mut Stats,
+) -> Option<Added> {
+    let model = check.model;
+    let nx = model.nx();
+    let q = tree.q(node).to_vec();
+    let step = tree.nodes[node as usize].step;
+    let mut scored: Vec<(f64, u32, Vec<f64>)> = prop_candidates(model, library, &q, delta)
+        .into_iter()
+        .map(|(i, states)| {
+            let n = states.len() / nx - 1;
+            let d = tree.metric().distance(model, &states[n * nx..], step + n as i64, target, target_step);
+            (d, i, states)
+        })
+        .collect();
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    for (_, i, states) in scored.into_iter().take(max_tries) {
+        stats.primitive_applications += 1;
+        let checked = check.check(&states, step, stats);
+        let n = states.len() / nx - 1;
+        if checked.steps < n && !checked.goal {
+            continue;
+        }
+        let controls = library.set.primitives[i as usize].controls();
+        if let Some(added) = add_piece(tree, model, node, controls, &states, checked, delta) {
+            return Some(added);
+        }
+    }
+    None
+}
+
+/// Expand(T, target) with PROP on a feasible tree: the
+/// `ceil(log(|T| + 1))` nearest time-consistent nodes try [`prop_from`] in
+/// turn; the first added node is returned.
+#[allow(clippy::too_many_arguments)]
+pub fn expand_prop(
+    tree: &mut SpaceTimeTree,
+    check: &ForwardCheck<'_>,
+    library: &MotionLibrary<'_>,
+    target: &[f64],
+    target_step: i64,
+    delta: f64,
+    max_tries: usize,
+    stats: &mut Stats,
+) -> Option<Added> {
+    let k = expand_k(tree.len());
+    let mut neighbours = Vec::new();
+    tree.nearest_consistent(check.model, target, target_step, k, &mut neighbours);
+    neighbours
+        .into_iter()
+        .find_map(|nb| prop_from(tree, check, library, nb, target, target_step, delta, max_tries, stats))
+}
+
+/// The controls from the root to `node` (flat), or `None` if an edge on the
+/// branch is not an `Edge::Rollout` (then the branch does not replay).
+pub fn branch_controls(tree: &SpaceTimeTree, nu: usize, node: u32) -> Option<Vec<f64>> {
+    let mut ids = tree.branch(node);
+    ids.reverse();
+    let mut out = Vec::new();
+    for &c in &ids[1..] {
+        match tree.nodes[c as usize].edge {
+            Edge::Rollout { start, len } => {
+                out.extend_from_slice(&tree.controls[start as usize..start as usize + len as usize * nu]);
+            }
+            _ => return None,
+        }
+    }
+    Some(out)
+}
+
+/// A totally ordered `f64` for priority queues (`BTreeSet`); NaN sorts last.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Priority(pub f64);
+
+impl Eq for Priority {}
+
+impl PartialOrd for Priority {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Priority {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dynoflux_collision::World;
+    use rand_chacha::rand_core::SeedableRng;
+
+    #[test]
+    fn random_actions_are_constant_controls_within_bounds_and_duration() {
+        let m = RobotKind::Unicycle1.model();
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let t_max = default_rollout_duration(m.as_ref());
+        assert_eq!(t_max, 2.0);
+        assert_eq!(default_rollout_duration(RobotKind::PlanarRotor.model().as_ref()), 0.3);
+        let mut longest = 0;
+        for _ in 0..200 {
+            let c = random_action(m.as_ref(), t_max, &mut rng);
+            let n = c.len() / 2;
+            assert!(n >= 1 && n <= 20, "{n} steps");
+            longest = longest.max(n);
+            assert!(c.chunks(2).all(|u| u == &c[..2]));
+            assert_eq!(m.control_violation(&c[..2]), 0.0);
+        }
+        assert!(longest >= 18, "durations should spread up to t_max");
+    }
+
+    #[test]
+    fn the_check_cuts_at_the_world_box_and_at_the_goal() {
+        let m = RobotKind::Unicycle1.model();
+        let world = World::new([0.0, 0.0], [1.0, 1.0], Vec::new()).unwrap();
+        let goal = [0.5, 0.5, 0.0];
+        let check = ForwardCheck { model: m.as_ref(), world: &world, goal: &goal, goal_tolerance: 0.1, best_steps: None };
+        let mut stats = Stats::default();
+        // Straight right at 0.5 m/s from x = 0.72: x = 0.97 after 5 steps, outside after 6.
+        let states = m.rollout(&[0.72, 0.2, 0.0], &[0.5, 0.0].repeat(10));
+        let c = check.check(&states, 0, &mut stats);
+        assert_eq!(c, Checked { steps: 5, goal: false });
+        // Towards the goal: x = 0.12 + 0.05 k is first within 0.1 of x = 0.5 at k = 6 (0.42).
+        let states = m.rollout(&[0.12, 0.5, 0.0], &[0.5, 0.0].repeat(10));
+        let c = check.check(&states, 0, &mut stats);
+        assert_eq!(c, Checked { steps: 6, goal: true });
+        // With a best arrival at step 5 that goal is no improvement and the piece stops before hopeless states.
+        let check = ForwardCheck { best_steps: Some(5), ..check };
+        let c = check.check(&states, 0, &mut stats);
+        assert!(!c.goal && c.steps < 5);
+        assert!(stats.collision_checks > 0);
+    }
+}

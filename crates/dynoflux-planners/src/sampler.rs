@@ -1,0 +1,143 @@
+//! Conditional space-time sampling with progressive goal-region expansion
+//! (ST-RRT*, planners.md section 2.2).
+//!
+//! Time bounds start at `[t_lb(start, goal), f * max(t_lb(start, goal), 1 s)]`
+//! (the 1 s floor keeps the first window useful when start and goal are
+//! close; OMPL starts its factor at 2, the paper's study chose `f = 1.7`).
+//! A batch of `b` samples is drawn inside the current bounds; when the batch
+//! is exhausted the upper bound grows by `f`. After a solution the expansion
+//! stops and the upper bound becomes the best arrival time, so only samples
+//! that could improve it are drawn.
+
+use dynoflux_dynamics::Dynamics;
+use dynoflux_dynamics::random::uniform;
+use rand_chacha::ChaCha8Rng;
+
+/// The state of the time window and the batch counter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeWindow {
+    /// Lower bound [s]: `t_lb(start, goal)`.
+    pub lower: f64,
+    /// Current upper bound [s].
+    pub upper: f64,
+    /// Samples per batch `b`.
+    pub batch: u64,
+    /// Growth factor `f` of the upper bound per batch.
+    pub factor: f64,
+    drawn: u64,
+    solved: bool,
+    grown: u64,
+}
+
+/// One conditional sample: a state and a time step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// State.
+    pub q: Vec<f64>,
+    /// Time [s].
+    pub t: f64,
+}
+
+impl TimeWindow {
+    /// The initial window for a start-goal pair.
+    pub fn new(model: &dyn Dynamics, start: &[f64], goal: &[f64], batch: u64, factor: f64) -> Self {
+        let lower = model.lower_bound_time(start, goal);
+        Self { lower, upper: factor * lower.max(1.0), batch: batch.max(1), factor, drawn: 0, solved: false, grown: 0 }
+    }
+
+    /// Whether a solution has fixed the window.
+    pub fn is_solved(&self) -> bool {
+        self.solved
+    }
+
+    /// How many times the upper bound has grown.
+    pub fn times_grown(&self) -> u64 {
+        self.grown
+    }
+
+    /// Fixes the upper bound at the best arrival time `best` [s] and stops
+    /// the expansion.
+    pub fn tighten(&mut self, best: f64) {
+        self.solved = true;
+        self.upper = best;
+    }
+
+    /// Counts one sample; returns `Some((old, new))` upper bounds when the
+    /// batch is exhausted and the window grew.
+    pub fn count_sample(&mut self) -> Option<(f64, f64)> {
+        self.drawn += 1;
+        if !self.solved && self.drawn >= self.batch {
+            self.drawn = 0;
+            let old = self.upper;
+            self.upper *= self.factor;
+            self.grown += 1;
+            return Some((old, self.upper));
+        }
+        None
+    }
+
+    /// Draws a state uniformly in the world (angles uniform, velocities in
+    /// their bounds) and a time uniformly in
+    /// `[t_lb(start, q), upper - t_lb(q, goal)]`, redrawing when that interval
+    /// is empty (at most `tries` times; `None` if all were empty).
+    #[allow(clippy::too_many_arguments)]
+    pub fn sample(
+        &mut self,
+        model: &dyn Dynamics,
+        rng: &mut ChaCha8Rng,
+        lo: [f64; 2],
+        hi: [f64; 2],
+        start: &[f64],
+        goal: &[f64],
+        tries: usize,
+    ) -> Option<Sample> {
+        let mut q = vec![0.0; model.nx()];
+        for _ in 0..tries {
+            model.sample_state(rng, lo, hi, &mut q);
+            let a = model.lower_bound_time(start, &q);
+            let b = self.upper - model.lower_bound_time(&q, goal);
+            if a <= b {
+                let t = uniform(rng, a, b);
+                self.count_sample();
+                return Some(Sample { q, t });
+            }
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dynoflux_dynamics::RobotKind;
+    use rand_chacha::rand_core::SeedableRng;
+
+    #[test]
+    fn samples_lie_in_their_window_and_the_window_grows_after_a_batch() {
+        let m = RobotKind::Unicycle1.model();
+        let (start, goal) = ([0.0, 0.0, 0.0], [4.0, 0.0, 0.0]);
+        let mut w = TimeWindow::new(m.as_ref(), &start, &goal, 50, 1.7);
+        assert!((w.lower - 8.0).abs() < 1e-12);
+        assert!((w.upper - 13.6).abs() < 1e-12);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut grew = 0;
+        for i in 0..500 {
+            let upper = w.upper;
+            let Some(s) = w.sample(m.as_ref(), &mut rng, [-2.0, -2.0], [6.0, 2.0], &start, &goal, 1000) else {
+                continue;
+            };
+            let (a, b) = (m.lower_bound_time(&start, &s.q), upper - m.lower_bound_time(&s.q, &goal));
+            assert!(s.t >= a && s.t <= b, "sample {i}: t = {} outside [{a}, {b}]", s.t);
+            if w.upper > upper {
+                grew += 1;
+                assert!((w.upper - upper * 1.7).abs() < 1e-9);
+            }
+        }
+        assert_eq!(grew, 10, "500 samples in batches of 50 grow the window 10 times");
+        w.tighten(12.0);
+        assert_eq!(w.upper, 12.0);
+        for _ in 0..200 {
+            assert_eq!(w.count_sample(), None, "no growth after a solution");
+        }
+    }
+}

@@ -1,0 +1,249 @@
+//! ST-Db-RRT (planners.md section 3.2): bidirectional space-time Db-RRT with
+//! ST-RRT* sampling and goal-region expansion, RAND expansion, BEST
+//! connection, DDP repair of the discontinuity-bounded path, and anytime
+//! improvement with tightened time bounds.
+//!
+//! One iteration: draw a conditional sample `(q, t)`; Expand the current
+//! tree towards it with RAND; if a node was added, Connect the other tree
+//! towards it with BEST; if the other tree then has a time-consistent node
+//! within `delta` of it, assemble the path (start tree branch, the gap, goal
+//! tree branch), repair it with the DDP on the fixed grid and keep it if the
+//! checker accepts it. The trees alternate every iteration. Goal roots (the
+//! goal state at grid times in the current window, free at that time) are
+//! added at the start and whenever the window grows.
+
+use std::collections::HashSet;
+use std::time::Instant;
+
+use dynoflux_dynamics::random::uniform;
+use rand_chacha::ChaCha8Rng;
+
+use crate::expand::{ExpandContext, Policy, connect, expand};
+use crate::outcome::{Outcome, Stats, Status};
+use crate::params::{ParamError, ParamSpec, ParamValues};
+use crate::planner::{Planner, Problem};
+use crate::repair::{assemble, repair};
+use crate::sampler::TimeWindow;
+use crate::termination::Termination;
+use crate::tree::{Edge, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
+
+/// The parameters of ST-Db-RRT and their defaults (the paper's study).
+pub const ST_DB_RRT_PARAMS: &[ParamSpec] = &[
+    ParamSpec {
+        name: "delta",
+        unit: "model distance",
+        default: 0.3,
+        min: 0.01,
+        max: 5.0,
+        integer: false,
+        doc: "discontinuity bound of a primitive jump",
+    },
+    ParamSpec {
+        name: "lambda",
+        unit: "1",
+        default: 0.2,
+        min: 0.0,
+        max: 0.99,
+        integer: false,
+        doc: "weight of time in the space-time pseudometric",
+    },
+    ParamSpec {
+        name: "batch",
+        unit: "samples",
+        default: 1200.0,
+        min: 1.0,
+        max: 1e7,
+        integer: true,
+        doc: "samples per goal-region batch b",
+    },
+    ParamSpec {
+        name: "range_factor",
+        unit: "1",
+        default: 1.7,
+        min: 1.01,
+        max: 10.0,
+        integer: false,
+        doc: "growth factor f of the time upper bound per batch",
+    },
+    ParamSpec {
+        name: "max_tries",
+        unit: "primitives",
+        default: 16.0,
+        min: 1.0,
+        max: 1e5,
+        integer: true,
+        doc: "primitives tried per neighbour in one expansion",
+    },
+    ParamSpec {
+        name: "connect_steps",
+        unit: "expansions",
+        default: 30.0,
+        min: 1.0,
+        max: 1e4,
+        integer: true,
+        doc: "most expansions of one Connect",
+    },
+    ParamSpec {
+        name: "goal_roots",
+        unit: "roots",
+        default: 4.0,
+        min: 1.0,
+        max: 1e3,
+        integer: true,
+        doc: "goal roots added per window (at start and per growth)",
+    },
+    ParamSpec {
+        name: "ddp_max_iter",
+        unit: "iterations",
+        default: 50.0,
+        min: 1.0,
+        max: 1000.0,
+        integer: true,
+        doc: "DDP iterations per repair",
+    },
+];
+
+/// The ST-Db-RRT planner.
+#[derive(Clone, Debug)]
+pub struct StDbRrt {
+    params: ParamValues,
+}
+
+impl Default for StDbRrt {
+    fn default() -> Self {
+        Self { params: ParamValues::defaults("st-db-rrt", ST_DB_RRT_PARAMS) }
+    }
+}
+
+/// Adds goal roots at `n` uniformly random grid times in `[lo, hi]` [s],
+/// skipping times at which the goal is occupied.
+pub(crate) fn add_goal_roots(
+    problem: &Problem<'_>,
+    tree: &mut SpaceTimeTree,
+    lo: f64,
+    hi: f64,
+    n: usize,
+    rng: &mut ChaCha8Rng,
+) {
+    let dt = problem.model.dt();
+    for _ in 0..n {
+        let t = uniform(rng, lo, hi);
+        let step = (t / dt).ceil() as i64;
+        if problem.world().is_free(problem.model, problem.goal(), step as f64 * dt) {
+            let _ = tree.add(problem.goal(), step, None, Edge::Root);
+        }
+    }
+}
+
+/// `InvalidStart` / `InvalidGoal` if the problem is not plannable.
+pub(crate) fn precheck(problem: &Problem<'_>) -> Option<Status> {
+    let m = problem.model;
+    if !problem.world().is_free(m, problem.start(), 0.0) || m.state_violation(problem.start()) > 0.0 {
+        return Some(Status::InvalidStart);
+    }
+    if !problem.world().in_bounds(problem.goal()) || m.state_violation(problem.goal()) > 0.0 {
+        return Some(Status::InvalidGoal);
+    }
+    None
+}
+
+impl Planner for StDbRrt {
+    fn name(&self) -> &'static str {
+        "st-db-rrt"
+    }
+
+    fn params(&self) -> &ParamValues {
+        &self.params
+    }
+
+    fn set_param(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
+        self.params.set(name, value)
+    }
+
+    fn solve(&self, problem: &Problem<'_>, termination: &Termination, rng: &mut ChaCha8Rng) -> Outcome {
+        let started = Instant::now();
+        let mut stats = Stats::default();
+        if let Some(status) = precheck(problem) {
+            return Outcome::empty(status, stats);
+        }
+        let p = &self.params;
+        let (delta, lambda) = (p.get("delta"), p.get("lambda"));
+        let model = problem.model;
+        let dt = model.dt();
+        let nx = model.nx();
+        let world = problem.world();
+        let (lo, hi) = (world.min(), world.max());
+        let metric = SpaceTimeMetric::new(model, lambda, true);
+        let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), nx);
+        let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, nx);
+        let _ = fwd.add(problem.start(), 0, None, Edge::Root);
+        let mut window =
+            TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"));
+        let n_roots = p.get("goal_roots") as usize;
+        add_goal_roots(problem, &mut rev, window.lower, window.upper, n_roots, rng);
+
+        let mut outcome = Outcome::empty(Status::NoSolution, Stats::default());
+        let mut best_steps: Option<i64> = None;
+        let mut tried: HashSet<(u32, u32)> = HashSet::new();
+        let mut iterations = 0u64;
+        while !termination.should_stop(started, iterations, outcome.solutions.len()) {
+            iterations += 1;
+            let before = window.upper;
+            let Some(sample) = window.sample(model, rng, lo, hi, problem.start(), problem.goal(), 100) else {
+                continue;
+            };
+            if window.upper > before {
+                add_goal_roots(problem, &mut rev, before, window.upper, n_roots, rng);
+            }
+            let step = (sample.t / dt).round() as i64;
+            let ctx = ExpandContext {
+                model,
+                world,
+                reverse_world: world,
+                library: problem.library,
+                delta,
+                max_tries: p.get("max_tries") as usize,
+                start: problem.start(),
+                goal: problem.goal(),
+                best_steps,
+            };
+            let forward_first = iterations % 2 == 1;
+            let (a, b) = if forward_first { (&mut fwd, &mut rev) } else { (&mut rev, &mut fwd) };
+            if a.is_empty() || b.is_empty() {
+                continue;
+            }
+            let Some(new) = expand(a, &ctx, &sample.q, step, Policy::Rand, rng, &mut stats) else { continue };
+            let (tq, ts) = (a.q(new).to_vec(), a.nodes[new as usize].step);
+            connect(b, &ctx, &tq, ts, Policy::Best, p.get("connect_steps") as usize, rng, &mut stats);
+            let mut near = Vec::new();
+            b.nearest_consistent(model, &tq, ts, 1, &mut near);
+            let Some(&other) = near.first() else { continue };
+            if model.distance(b.q(other), &tq) > delta {
+                continue;
+            }
+            let (fi, ri) = if forward_first { (new, other) } else { (other, new) };
+            let root = rev.nodes[ri as usize].root;
+            let arrival = rev.nodes[root as usize].step;
+            if best_steps.is_some_and(|bs| arrival >= bs) || !tried.insert((fi, ri)) {
+                continue;
+            }
+            let guess = assemble(model, problem.library, &fwd, fi, &rev, ri);
+            if let Some(sol) =
+                repair(problem.scenario, model, &guess, p.get("ddp_max_iter") as usize, started, &mut stats)
+                && best_steps.is_none_or(|bs| ((sol.cost / dt).round() as i64) < bs)
+            {
+                best_steps = Some((sol.cost / dt).round() as i64);
+                window.tighten(sol.cost);
+                outcome.trace.push((sol.found_at, sol.cost));
+                outcome.solutions.push(sol);
+            }
+        }
+        stats.iterations = iterations;
+        stats.forward_nodes = fwd.len() as u64;
+        stats.reverse_nodes = rev.len() as u64;
+        stats.search_time = started.elapsed().as_secs_f64() - stats.optimization_time;
+        outcome.status = if outcome.solutions.is_empty() { Status::NoSolution } else { Status::Solved };
+        outcome.stats = stats;
+        outcome
+    }
+}

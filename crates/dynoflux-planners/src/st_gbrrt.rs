@@ -1,0 +1,291 @@
+//! ST-GBRRT (planners.md section 3.3): GBRRT (Nayak and Otte) moved to
+//! space-time. A reverse tree of delta-discontinuity-bounded primitives
+//! grows from goal roots and gives every reverse node its cost-to-goal; a
+//! feasible forward tree grows from the start, guided by that heuristic, and
+//! a solution is the forward branch that enters the goal region. No
+//! trajectory optimisation.
+//!
+//! One iteration: draw a conditional space-time sample (ST-RRT* sampling
+//! with goal-region expansion; goal roots are added at the start and when
+//! the window grows); Expand the reverse tree towards it with BEST; then grow
+//! the forward tree once, either by exploitation or by exploration:
+//! - Exploitation (when some forward node has a heuristic, with probability
+//!   `1 - p_explore`): the forward node with the lowest
+//!   `f = t + w * (t_lb(q, q_u) + c2g(u))` is taken from the open set, where
+//!   `u` is its best reverse node within `r_max` (`d_Q`, time-consistent: `u`
+//!   is at least `t_lb` later) and `c2g(u)` the time from `u` to its goal root
+//!   along the reverse tree. PROP from that node towards `u`'s parent (the
+//!   next node "down" the reverse tree; `u` itself if it is a root) adds the
+//!   first valid rolled-out primitive. A node leaves the open set when it is
+//!   taken and comes back only when a better heuristic appears.
+//! - Exploration: a random action rollout from the forward node nearest
+//!   (time-consistent) to the sample.
+//!
+//! The heuristic is continuous: every new reverse node offers itself to the
+//! forward nodes within `r_max` of it (and every new forward node looks for
+//! reverse nodes within `r_max`), so heuristic values improve as the reverse
+//! tree grows. After a solution the time window is fixed at its arrival time
+//! and only pieces that can still beat it are added (anytime).
+
+use std::collections::BTreeSet;
+use std::time::Instant;
+
+use dynoflux_dynamics::random::unit;
+use rand_chacha::ChaCha8Rng;
+
+use crate::expand::{ExpandContext, Policy, expand};
+use crate::outcome::{Outcome, Stats, Status};
+use crate::params::{ParamError, ParamSpec, ParamValues};
+use crate::planner::{Planner, Problem};
+use crate::repair::checked_solution;
+use crate::rollout::{
+    Added, ForwardCheck, GrownTrees, Priority, branch_controls, default_rollout_duration, prop_from, random_rollout,
+};
+use crate::sampler::TimeWindow;
+use crate::st_db_rrt::{add_goal_roots, precheck};
+use crate::termination::Termination;
+use crate::tree::{Edge, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
+
+/// The parameters of ST-GBRRT and their defaults.
+pub const ST_GBRRT_PARAMS: &[ParamSpec] = &[
+    ParamSpec { name: "delta", unit: "model distance", default: 0.3, min: 0.01, max: 5.0, integer: false, doc: "discontinuity bound of a reverse-tree primitive jump" },
+    ParamSpec { name: "lambda", unit: "1", default: 0.2, min: 0.0, max: 0.99, integer: false, doc: "weight of time in the space-time pseudometric" },
+    ParamSpec { name: "batch", unit: "samples", default: 1200.0, min: 1.0, max: 1e7, integer: true, doc: "samples per goal-region batch b" },
+    ParamSpec { name: "range_factor", unit: "1", default: 1.7, min: 1.01, max: 10.0, integer: false, doc: "growth factor f of the time upper bound per batch" },
+    ParamSpec { name: "max_tries", unit: "primitives", default: 16.0, min: 1.0, max: 1e5, integer: true, doc: "primitives tried per node in one expansion" },
+    ParamSpec { name: "goal_roots", unit: "roots", default: 4.0, min: 1.0, max: 1e3, integer: true, doc: "goal roots added per window (at start and per growth)" },
+    ParamSpec { name: "r_max", unit: "model distance", default: 0.3, min: 0.01, max: 10.0, integer: false, doc: "a forward node takes its heuristic from reverse nodes within this d_Q" },
+    ParamSpec { name: "p_explore", unit: "1", default: 0.3, min: 0.0, max: 1.0, integer: false, doc: "probability of a random action rollout although a node could be exploited" },
+    ParamSpec { name: "heuristic_weight", unit: "1", default: 1.0, min: 0.0, max: 100.0, integer: false, doc: "weight w of the cost-to-goal in f = t + w h" },
+    ParamSpec { name: "rollout_t_max", unit: "s", default: 0.0, min: 0.0, max: 100.0, integer: false, doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)" },
+];
+
+/// How many nearby nodes of the other tree a new node looks at for the heuristic.
+const HEURISTIC_NEIGHBOURS: usize = 8;
+
+/// The ST-GBRRT planner.
+#[derive(Clone, Debug)]
+pub struct StGbrrt {
+    params: ParamValues,
+}
+
+impl Default for StGbrrt {
+    fn default() -> Self {
+        Self { params: ParamValues::defaults("st-gbrrt", ST_GBRRT_PARAMS) }
+    }
+}
+
+/// A forward node's heuristic: its priority `f` and the reverse node it comes from.
+#[derive(Clone, Copy, Debug)]
+struct Heuristic {
+    key: f64,
+    reverse: u32,
+}
+
+/// The continuous reverse-tree heuristic over the forward nodes and the
+/// open set of nodes to exploit.
+struct Guidance {
+    heuristic: Vec<Option<Heuristic>>,
+    open: BTreeSet<(Priority, u32)>,
+    r_max: f64,
+    weight: f64,
+}
+
+impl Guidance {
+    /// `f = t_v + w * (t_lb(v, u) + c2g(u))` [s].
+    fn key(&self, problem: &Problem<'_>, fwd: &SpaceTimeTree, v: u32, rev: &SpaceTimeTree, u: u32) -> f64 {
+        let dt = problem.model.dt();
+        let nu = &rev.nodes[u as usize];
+        let c2g = (rev.nodes[nu.root as usize].step - nu.step) as f64 * dt;
+        let t_v = fwd.nodes[v as usize].step as f64 * dt;
+        t_v + self.weight * (problem.model.lower_bound_time(fwd.q(v), rev.q(u)) + c2g)
+    }
+
+    /// Gives forward node `v` the heuristic of reverse node `u` if it is better.
+    fn offer(&mut self, v: u32, key: f64, u: u32) {
+        if self.heuristic.len() <= v as usize {
+            self.heuristic.resize(v as usize + 1, None);
+        }
+        let slot = &mut self.heuristic[v as usize];
+        if slot.is_some_and(|h| key >= h.key) {
+            return;
+        }
+        if let Some(old) = slot.take() {
+            self.open.remove(&(Priority(old.key), v));
+        }
+        *slot = Some(Heuristic { key, reverse: u });
+        self.open.insert((Priority(key), v));
+    }
+
+    /// A new forward node looks for reverse nodes within `r_max`.
+    fn forward_added(&mut self, problem: &Problem<'_>, fwd: &SpaceTimeTree, rev: &mut SpaceTimeTree, v: u32) {
+        let model = problem.model;
+        let (q, step) = (fwd.q(v).to_vec(), fwd.nodes[v as usize].step);
+        let mut near = Vec::new();
+        rev.nearest_consistent(model, &q, step, HEURISTIC_NEIGHBOURS, &mut near);
+        for u in near {
+            if model.distance(&q, rev.q(u)) <= self.r_max {
+                let key = self.key(problem, fwd, v, rev, u);
+                self.offer(v, key, u);
+            }
+        }
+    }
+
+    /// A new reverse node offers itself to the forward nodes within `r_max`.
+    fn reverse_added(&mut self, problem: &Problem<'_>, fwd: &mut SpaceTimeTree, rev: &SpaceTimeTree, u: u32) {
+        let model = problem.model;
+        let (q, step) = (rev.q(u).to_vec(), rev.nodes[u as usize].step);
+        let mut near = Vec::new();
+        fwd.nearest_consistent(model, &q, step, HEURISTIC_NEIGHBOURS, &mut near);
+        for v in near {
+            if model.distance(fwd.q(v), &q) <= self.r_max {
+                let key = self.key(problem, fwd, v, rev, u);
+                self.offer(v, key, u);
+            }
+        }
+    }
+
+    /// Takes the most promising forward node and its reverse node out of the open set.
+    fn pop(&mut self) -> Option<(u32, u32)> {
+        let (_, v) = self.open.pop_first()?;
+        self.heuristic[v as usize].map(|h| (v, h.reverse))
+    }
+}
+
+impl StGbrrt {
+    /// Plans like [`Planner::solve`] and also returns both trees (for tests
+    /// that replay the forward tree's edges, and for pictures).
+    pub fn solve_with_trees(
+        &self,
+        problem: &Problem<'_>,
+        termination: &Termination,
+        rng: &mut ChaCha8Rng,
+    ) -> (Outcome, Option<GrownTrees>) {
+        let started = Instant::now();
+        let mut stats = Stats::default();
+        if let Some(status) = precheck(problem) {
+            return (Outcome::empty(status, stats), None);
+        }
+        let p = &self.params;
+        let (delta, lambda) = (p.get("delta"), p.get("lambda"));
+        let max_tries = p.get("max_tries") as usize;
+        let p_explore = p.get("p_explore");
+        let t_max = match p.get("rollout_t_max") {
+            t if t > 0.0 => t,
+            _ => default_rollout_duration(problem.model),
+        };
+        let model = problem.model;
+        let (dt, nx, nu) = (model.dt(), model.nx(), model.nu());
+        let world = problem.world();
+        let (lo, hi) = (world.min(), world.max());
+        let metric = SpaceTimeMetric::new(model, lambda, true);
+        let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), nx);
+        let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, nx);
+        let _ = fwd.add(problem.start(), 0, None, Edge::Root);
+        let mut guidance =
+            Guidance { heuristic: vec![None], open: BTreeSet::new(), r_max: p.get("r_max"), weight: p.get("heuristic_weight") };
+        let mut window =
+            TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"));
+        let n_roots = p.get("goal_roots") as usize;
+        add_goal_roots(problem, &mut rev, window.lower, window.upper, n_roots, rng);
+        for u in 0..rev.len() as u32 {
+            guidance.reverse_added(problem, &mut fwd, &rev, u);
+        }
+
+        let mut outcome = Outcome::empty(Status::NoSolution, Stats::default());
+        let mut best_steps: Option<i64> = None;
+        let mut iterations = 0u64;
+        while !termination.should_stop(started, iterations, outcome.solutions.len()) {
+            iterations += 1;
+            let before = window.upper;
+            let Some(sample) = window.sample(model, rng, lo, hi, problem.start(), problem.goal(), 100) else {
+                continue;
+            };
+            if window.upper > before {
+                let first_new = rev.len() as u32;
+                add_goal_roots(problem, &mut rev, before, window.upper, n_roots, rng);
+                for u in first_new..rev.len() as u32 {
+                    guidance.reverse_added(problem, &mut fwd, &rev, u);
+                }
+            }
+            let step = (sample.t / dt).round() as i64;
+            let ctx = ExpandContext {
+                model,
+                world,
+                reverse_world: world,
+                library: problem.library,
+                delta,
+                max_tries,
+                start: problem.start(),
+                goal: problem.goal(),
+                best_steps,
+            };
+            if !rev.is_empty()
+                && let Some(u) = expand(&mut rev, &ctx, &sample.q, step, Policy::Best, rng, &mut stats)
+            {
+                guidance.reverse_added(problem, &mut fwd, &rev, u);
+            }
+
+            let check = ForwardCheck {
+                model,
+                world,
+                goal: problem.goal(),
+                goal_tolerance: problem.goal_tolerance(),
+                best_steps,
+            };
+            let explore = guidance.open.is_empty() || unit(rng) < p_explore;
+            let added: Option<Added> = if explore {
+                let mut near = Vec::new();
+                fwd.nearest_consistent(model, &sample.q, step, 1, &mut near);
+                near.first().and_then(|&v| random_rollout(&mut fwd, &check, v, t_max, delta, rng, &mut stats))
+            } else {
+                guidance.pop().and_then(|(v, u)| {
+                    let target = rev.nodes[u as usize].parent.unwrap_or(u);
+                    let (tq, ts) = (rev.q(target).to_vec(), rev.nodes[target as usize].step);
+                    prop_from(&mut fwd, &check, problem.library, v, &tq, ts, delta, max_tries, &mut stats)
+                })
+            };
+            let Some(added) = added else { continue };
+            if !added.goal {
+                guidance.forward_added(problem, &fwd, &mut rev, added.node);
+                continue;
+            }
+            let Some(controls) = branch_controls(&fwd, nu, added.node) else { continue };
+            let found_at = started.elapsed().as_secs_f64();
+            if let Some(sol) = checked_solution(problem.scenario, model, &controls, found_at, &mut stats) {
+                let k = (sol.cost / dt).round() as i64;
+                if best_steps.is_none_or(|b| k < b) {
+                    best_steps = Some(k);
+                    window.tighten(sol.cost);
+                    outcome.trace.push((sol.found_at, sol.cost));
+                    outcome.solutions.push(sol);
+                }
+            }
+        }
+        stats.iterations = iterations;
+        stats.forward_nodes = fwd.len() as u64;
+        stats.reverse_nodes = rev.len() as u64;
+        stats.search_time = started.elapsed().as_secs_f64();
+        outcome.status = if outcome.solutions.is_empty() { Status::NoSolution } else { Status::Solved };
+        outcome.stats = stats;
+        (outcome, Some(GrownTrees { forward: fwd, reverse: rev }))
+    }
+}
+
+impl Planner for StGbrrt {
+    fn name(&self) -> &'static str {
+        "st-gbrrt"
+    }
+
+    fn params(&self) -> &ParamValues {
+        &self.params
+    }
+
+    fn set_param(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
+        self.params.set(name, value)
+    }
+
+    fn solve(&self, problem: &Problem<'_>, termination: &Termination, rng: &mut ChaCha8Rng) -> Outcome {
+        self.solve_with_trees(problem, termination, rng).0
+    }
+}

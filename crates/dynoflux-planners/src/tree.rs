@@ -1,0 +1,397 @@
+//! Space-time search trees with time-consistent nearest neighbours.
+//!
+//! A node is a state `q` at a clock time `step * dt` [s] on the model's time
+//! grid (jumps are rounded up to whole steps, so every node of every tree lies
+//! on the grid the final trajectory uses). Nearest-neighbour candidates come
+//! from a kiddo k-d tree over an embedding of `(q, t)`: each real component
+//! scaled by its `d_Q` weight, each angle as `(w cos, w sin)`, all times
+//! `(1 - lambda)`, and the time as `lambda * t`. The candidates are then ranked
+//! by the exact pseudometric `(1 - lambda) d_Q + lambda |dt|` and filtered for
+//! time consistency. A tiny deterministic tie-breaker (`id * 1e-12`) on every
+//! coordinate keeps kiddo's buckets splittable when many nodes share a value
+//! (grid times, zero velocities).
+
+use std::num::NonZeroUsize;
+
+use dynoflux_dynamics::{Dynamics, MAX_NX, Offset};
+use kiddo::{MutableKdTree, SquaredEuclidean};
+
+/// Which way a tree grows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TreeDirection {
+    /// From the start, forward in time.
+    Forward,
+    /// From goal roots, backward in time (reversed primitives).
+    Reverse,
+}
+
+/// How a node was reached from its parent.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Edge {
+    /// A root (the start, or a goal root).
+    Root,
+    /// A delta-discontinuity-bounded primitive: `jump_steps` steps of jump,
+    /// then the primitive moved by `offset` (forward: parent -> jump ->
+    /// primitive -> node; reverse: node -> primitive -> jump -> parent).
+    Primitive {
+        /// Index into the primitive set.
+        index: u32,
+        /// The offset that placed the primitive.
+        offset: Offset,
+        /// Whole time steps charged for the jump (>= ceil(t_lb / dt)).
+        jump_steps: u32,
+    },
+    /// A feasible rollout from the parent (PROP or a random action); the
+    /// controls are `controls[start..start + len * nu]` of the tree.
+    Rollout {
+        /// First control value in the tree's control buffer.
+        start: u32,
+        /// Number of steps.
+        len: u32,
+    },
+}
+
+/// One node of a tree.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Node {
+    /// State (first `nx` entries).
+    pub q: [f64; MAX_NX],
+    /// Clock time in steps of `dt` from the start (`t = step * dt`).
+    pub step: i64,
+    /// Parent node (towards the root).
+    pub parent: Option<u32>,
+    /// How this node was reached.
+    pub edge: Edge,
+    /// The root this node descends from (goal roots differ in time).
+    pub root: u32,
+}
+
+/// Embedding and metric of the space-time pseudometric for one model.
+#[derive(Clone, Debug)]
+pub struct SpaceTimeMetric {
+    parts: Vec<(usize, f64, bool)>,
+    lambda: f64,
+    dt: f64,
+    dims: usize,
+    timed: bool,
+}
+
+impl SpaceTimeMetric {
+    /// The metric with weight `lambda` in `[0, 1)` on time; `timed = false`
+    /// gives the plain `d_Q` of the naive planner (no time coordinate, no
+    /// time consistency).
+    pub fn new(model: &dyn Dynamics, lambda: f64, timed: bool) -> Self {
+        let nx = model.nx();
+        let zero = [0.0; MAX_NX];
+        let mut parts = Vec::new();
+        let mut dims = 0;
+        for i in 0..nx {
+            let is_angle = model.angle_indices().contains(&i);
+            let mut e = zero;
+            let h = 0.5;
+            e[i] = h;
+            let w = model.distance(&zero[..nx], &e[..nx]) / h;
+            parts.push((i, w, is_angle));
+            dims += if is_angle { 2 } else { 1 };
+        }
+        dims += 1;
+        Self { parts, lambda: if timed { lambda } else { 0.0 }, dt: model.dt(), dims, timed }
+    }
+
+    /// Number of embedding coordinates (state parts plus time).
+    pub fn dims(&self) -> usize {
+        self.dims
+    }
+
+    /// Whether time is a dimension.
+    pub fn timed(&self) -> bool {
+        self.timed
+    }
+
+    /// The time weight lambda.
+    pub fn lambda(&self) -> f64 {
+        self.lambda
+    }
+
+    /// `(1 - lambda) d_Q(a, b) + lambda |t_b - t_a|` (times in steps).
+    pub fn distance(&self, model: &dyn Dynamics, a: &[f64], sa: i64, b: &[f64], sb: i64) -> f64 {
+        (1.0 - self.lambda) * model.distance(a, b) + self.lambda * ((sb - sa) as f64 * self.dt).abs()
+    }
+
+    fn embed(&self, q: &[f64], step: i64, tie: f64, out: &mut [f64; 9]) {
+        let s = 1.0 - self.lambda;
+        let mut j = 0;
+        for &(i, w, is_angle) in &self.parts {
+            if is_angle {
+                let (sn, c) = q[i].sin_cos();
+                out[j] = s * w * c + tie;
+                out[j + 1] = s * w * sn + tie;
+                j += 2;
+            } else {
+                out[j] = s * w * q[i] + tie;
+                j += 1;
+            }
+        }
+        out[j] = self.lambda * step as f64 * self.dt + tie;
+    }
+}
+
+macro_rules! kd {
+    ($($v:ident = $k:literal),*) => {
+        enum Kd { $($v(MutableKdTree<f64, $k>),)* }
+
+        impl Kd {
+            fn new(dims: usize) -> Kd {
+                match dims {
+                    $($k => Kd::$v(MutableKdTree::default()),)*
+                    _ => panic!("unsupported embedding dimension {dims}"),
+                }
+            }
+
+            fn add(&mut self, p: &[f64; 9], item: u32) -> Result<(), String> {
+                match self {
+                    $(Kd::$v(t) => {
+                        let mut a = [0.0; $k];
+                        a.copy_from_slice(&p[..$k]);
+                        t.add(&a, item).map_err(|e| format!("{e:?}"))
+                    })*
+                }
+            }
+
+            fn nearest(&self, p: &[f64; 9], n: usize, out: &mut Vec<u32>) {
+                out.clear();
+                let Some(n) = NonZeroUsize::new(n) else { return };
+                match self {
+                    $(Kd::$v(t) => {
+                        let mut a = [0.0; $k];
+                        a.copy_from_slice(&p[..$k]);
+                        for r in t.query(&a).nearest_n::<SquaredEuclidean<f64>>(n).execute() {
+                            out.push(r.item);
+                        }
+                    })*
+                }
+            }
+        }
+    };
+}
+
+kd!(K3 = 3, K4 = 4, K5 = 5, K6 = 6, K7 = 7, K8 = 8, K9 = 9);
+
+/// A space-time tree: nodes, the rollout controls of its feasible edges, and
+/// the nearest-neighbour structure.
+pub struct SpaceTimeTree {
+    /// Growth direction.
+    pub direction: TreeDirection,
+    /// All nodes; index = node id.
+    pub nodes: Vec<Node>,
+    /// Controls of `Edge::Rollout` edges, flat.
+    pub controls: Vec<f64>,
+    metric: SpaceTimeMetric,
+    kd: Kd,
+    nx: usize,
+    scratch: Vec<u32>,
+}
+
+/// Inserting into the k-d tree failed (kiddo's bucket could not split).
+#[derive(Debug, thiserror::Error)]
+#[error("nearest-neighbour index rejected node {node}: {reason}")]
+pub struct TreeError {
+    node: u32,
+    reason: String,
+}
+
+impl SpaceTimeTree {
+    /// An empty tree.
+    pub fn new(direction: TreeDirection, metric: SpaceTimeMetric, nx: usize) -> Self {
+        let kd = Kd::new(metric.dims());
+        Self { direction, nodes: Vec::new(), controls: Vec::new(), metric, kd, nx, scratch: Vec::new() }
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Whether the tree has no node.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// The metric.
+    pub fn metric(&self) -> &SpaceTimeMetric {
+        &self.metric
+    }
+
+    /// State of node `i`.
+    pub fn q(&self, i: u32) -> &[f64] {
+        &self.nodes[i as usize].q[..self.nx]
+    }
+
+    /// Adds a node and returns its id.
+    pub fn add(&mut self, q: &[f64], step: i64, parent: Option<u32>, edge: Edge) -> Result<u32, TreeError> {
+        let id = self.nodes.len() as u32;
+        let mut qa = [0.0; MAX_NX];
+        qa[..self.nx].copy_from_slice(&q[..self.nx]);
+        let root = match parent {
+            Some(p) => self.nodes[p as usize].root,
+            None => id,
+        };
+        let mut e = [0.0; 9];
+        self.metric.embed(q, step, id as f64 * 1e-12, &mut e);
+        self.kd.add(&e, id).map_err(|reason| TreeError { node: id, reason })?;
+        self.nodes.push(Node { q: qa, step, parent, edge, root });
+        Ok(id)
+    }
+
+    /// Whether this tree's node `i` can be connected with target `(q, step)`
+    /// respecting time: forward trees need the target later by at least
+    /// `t_lb(node, target)`, reverse trees earlier by `t_lb(target, node)`.
+    pub fn consistent(&self, model: &dyn Dynamics, i: u32, q: &[f64], step: i64) -> bool {
+        if !self.metric.timed {
+            return true;
+        }
+        let n = &self.nodes[i as usize];
+        let dt = model.dt();
+        match self.direction {
+            TreeDirection::Forward => {
+                step >= n.step && model.lower_bound_time(&n.q[..self.nx], q) <= (step - n.step) as f64 * dt + 1e-9
+            }
+            TreeDirection::Reverse => {
+                step <= n.step && model.lower_bound_time(q, &n.q[..self.nx]) <= (n.step - step) as f64 * dt + 1e-9
+            }
+        }
+    }
+
+    /// Up to `k` nearest nodes to `(q, step)` by the pseudometric among the
+    /// time-consistent ones, nearest first. Looks at `4k + 8` embedding
+    /// candidates; if none is consistent it widens once to 16 times as many.
+    pub fn nearest_consistent(&mut self, model: &dyn Dynamics, q: &[f64], step: i64, k: usize, out: &mut Vec<u32>) {
+        out.clear();
+        let mut e = [0.0; 9];
+        self.metric.embed(q, step, 0.0, &mut e);
+        let mut n = 4 * k + 8;
+        for _widen in 0..2 {
+            let mut cands = std::mem::take(&mut self.scratch);
+            self.kd.nearest(&e, n.min(self.nodes.len()), &mut cands);
+            let mut scored: Vec<(f64, u32)> = cands
+                .iter()
+                .filter(|&&i| self.consistent(model, i, q, step))
+                .map(|&i| {
+                    let nd = &self.nodes[i as usize];
+                    (self.metric.distance(model, &nd.q[..self.nx], nd.step, q, step), i)
+                })
+                .collect();
+            self.scratch = cands;
+            if !scored.is_empty() {
+                scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                out.extend(scored.iter().take(k).map(|&(_, i)| i));
+                return;
+            }
+            if n >= self.nodes.len() {
+                return;
+            }
+            n *= 16;
+        }
+    }
+
+    /// The nearest node by the pseudometric (ignoring time consistency) and
+    /// its distance, or `None` for an empty tree.
+    pub fn nearest_any(&mut self, model: &dyn Dynamics, q: &[f64], step: i64) -> Option<(u32, f64)> {
+        let mut e = [0.0; 9];
+        self.metric.embed(q, step, 0.0, &mut e);
+        let mut cands = std::mem::take(&mut self.scratch);
+        self.kd.nearest(&e, 8.min(self.nodes.len()), &mut cands);
+        let best = cands
+            .iter()
+            .map(|&i| {
+                let nd = &self.nodes[i as usize];
+                (self.metric.distance(model, &nd.q[..self.nx], nd.step, q, step), i)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        self.scratch = cands;
+        best.map(|(d, i)| (i, d))
+    }
+
+    /// Node ids from `i` up to its root, `i` first.
+    pub fn branch(&self, mut i: u32) -> Vec<u32> {
+        let mut out = vec![i];
+        while let Some(p) = self.nodes[i as usize].parent {
+            out.push(p);
+            i = p;
+        }
+        out
+    }
+}
+
+/// `ceil(log(n + 1))`, at least 1: how many neighbours Expand tries.
+pub fn expand_k(n: usize) -> usize {
+    ((n as f64 + 1.0).ln().ceil() as usize).max(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dynoflux_dynamics::RobotKind;
+
+    #[test]
+    fn a_node_in_the_future_is_never_a_forward_parent() {
+        let m = RobotKind::Unicycle1.model();
+        let mut t = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), 3);
+        // Nodes at the same place at steps 0, 10, ..., 190; and some elsewhere.
+        for k in 0..20 {
+            t.add(&[1.0, 1.0, 0.0], k * 10, None, Edge::Root).unwrap();
+            t.add(&[1.0 + 0.05 * k as f64, 2.0, 0.3], k * 10, None, Edge::Root).unwrap();
+        }
+        let mut out = Vec::new();
+        for target_step in [0, 5, 55, 100, 250] {
+            t.nearest_consistent(m.as_ref(), &[1.2, 1.0, 0.0], target_step, 5, &mut out);
+            // At step 0 nothing is consistent: the nearest node is 0.4 s away.
+            assert_eq!(out.is_empty(), target_step == 0, "target step {target_step}");
+            for &i in &out {
+                let n = &t.nodes[i as usize];
+                assert!(n.step <= target_step, "node at step {} offered for a target at {target_step}", n.step);
+                let dt_avail = (target_step - n.step) as f64 * m.dt();
+                assert!(m.lower_bound_time(&n.q[..3], &[1.2, 1.0, 0.0]) <= dt_avail + 1e-9);
+            }
+        }
+        // Reverse trees: only nodes later than the target.
+        let mut r = SpaceTimeTree::new(TreeDirection::Reverse, SpaceTimeMetric::new(m.as_ref(), 0.2, true), 3);
+        for k in 0..20 {
+            r.add(&[1.0, 1.0, 0.0], k * 10, None, Edge::Root).unwrap();
+        }
+        r.nearest_consistent(m.as_ref(), &[1.0, 1.0, 0.0], 55, 20, &mut out);
+        assert!(out.iter().all(|&i| r.nodes[i as usize].step >= 55));
+        assert_eq!(out.len(), 14);
+    }
+
+    #[test]
+    fn the_same_state_at_another_time_is_not_a_duplicate_in_space_time() {
+        let m = RobotKind::Unicycle1.model();
+        let delta = 0.3;
+        let q = [1.0, 1.0, 0.0];
+        let mut st = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), 3);
+        st.add(&q, 0, None, Edge::Root).unwrap();
+        // 5 s later: pseudometric 0.2 * 5 = 1.0 > delta / 2.
+        let (_, d) = st.nearest_any(m.as_ref(), &q, 50).unwrap();
+        assert!(d > 0.5 * delta);
+        // In state space (the naive planner) it is a duplicate: this is Remark 1.
+        let mut naive = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, false), 3);
+        naive.add(&q, 0, None, Edge::Root).unwrap();
+        let (_, d) = naive.nearest_any(m.as_ref(), &q, 50).unwrap();
+        assert!(d < 0.5 * delta);
+        assert_eq!(naive.metric().lambda(), 0.0);
+    }
+
+    #[test]
+    fn many_nodes_on_grid_times_and_equal_values_insert_fine() {
+        let m = RobotKind::Unicycle2.model();
+        let mut t = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), 5);
+        for i in 0..2000 {
+            // Constant velocities and only 4 distinct times: kiddo needs the tie-breaker.
+            t.add(&[(i % 7) as f64, (i % 5) as f64, 0.0, 0.0, 0.0], (i % 4) as i64, None, Edge::Root).unwrap();
+        }
+        assert_eq!(t.len(), 2000);
+        assert_eq!(expand_k(0), 1);
+        assert_eq!(expand_k(2000), 8);
+    }
+}

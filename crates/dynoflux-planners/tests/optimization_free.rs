@@ -1,0 +1,185 @@
+//! KIST and ST-GBRRT, the optimisation-free planners, on the small scenarios
+//! of the repository's `tests/scenarios`, with iteration limits and fixed
+//! seeds (no wall clock).
+
+use std::path::PathBuf;
+
+use dynoflux_planners::rollout::GrownTrees;
+use dynoflux_planners::tree::Edge;
+use dynoflux_planners::{Kist, MotionLibrary, Outcome, Planner, Problem, StGbrrt, Status, Termination, planner_names};
+use dynoflux_primitives::generator::random::{RandomParams, generate_random_set};
+use dynoflux_scenario::{Scenario, Trajectory, check};
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
+
+fn scenario(name: &str) -> Scenario {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/scenarios").join(format!("{name}.toml"));
+    Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn library(sc: &Scenario, count: usize) -> MotionLibrary<'_> {
+    let set = generate_random_set(sc.model(), &RandomParams::for_robot(sc.robot()), 17, count).unwrap();
+    MotionLibrary::new(set, sc.model()).unwrap()
+}
+
+/// Both planners with their trees, by name.
+fn solve(name: &str, sc: &Scenario, lib: &MotionLibrary<'_>, seed: u64, t: &Termination) -> (Outcome, GrownTrees) {
+    let problem = Problem { scenario: sc, model: sc.model(), library: lib };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (out, trees) = match name {
+        "kist" => Kist::default().solve_with_trees(&problem, t, &mut rng),
+        "st-gbrrt" => StGbrrt::default().solve_with_trees(&problem, t, &mut rng),
+        _ => unreachable!(),
+    };
+    (out, trees.expect("a valid problem is searched"))
+}
+
+fn first_solution(planner: &dyn Planner, sc: &Scenario, lib: &MotionLibrary<'_>, seed: u64, iterations: u64) -> Outcome {
+    let problem = Problem { scenario: sc, model: sc.model(), library: lib };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    planner.solve(&problem, &Termination::iterations(iterations).or_first_solution(), &mut rng)
+}
+
+/// Every reported solution passes the checker again from the outside, and
+/// the planner's own check never refused a branch (feasible by construction).
+fn assert_checked(sc: &Scenario, out: &Outcome) {
+    let m = sc.model();
+    assert_eq!(out.stats.checker_rejections, 0, "a feasible branch was refused by the checker");
+    assert_eq!(out.stats.ddp_calls, 0);
+    for s in &out.solutions {
+        let traj = Trajectory::new(
+            sc.robot(),
+            s.states.chunks(m.nx()).map(<[f64]>::to_vec).collect(),
+            s.controls.chunks(m.nu()).map(<[f64]>::to_vec).collect(),
+        );
+        let report = check(sc, &traj);
+        assert!(report.is_valid(), "a reported solution fails the checker:\n{report}");
+        assert!((s.cost - traj.duration()).abs() < 1e-9);
+    }
+    for w in out.solutions.windows(2) {
+        assert!(w[1].cost < w[0].cost, "solutions must improve");
+    }
+}
+
+#[test]
+fn the_registry_lists_the_paper_order() {
+    assert_eq!(planner_names(), &["naive-db-rrt", "st-db-rrt", "st-gbrrt", "kist"]);
+    for name in ["st-gbrrt", "kist"] {
+        let p = dynoflux_planners::make_planner(name).unwrap();
+        assert_eq!(p.name(), name);
+        assert_eq!(p.params().get("delta"), 0.3);
+    }
+    assert_eq!(dynoflux_planners::make_planner("kist").unwrap().params().get("queue_size"), 500.0);
+    assert_eq!(dynoflux_planners::make_planner("st-gbrrt").unwrap().params().get("r_max"), 0.3);
+}
+
+#[test]
+fn forward_tree_edges_are_exact_rollouts() {
+    let sc = scenario("revolving_door");
+    let lib = library(&sc, 200);
+    let m = sc.model();
+    let (nx, nu, dt) = (m.nx(), m.nu(), m.dt());
+    for name in ["kist", "st-gbrrt"] {
+        let (out, trees) = solve(name, &sc, &lib, 5, &Termination::iterations(400));
+        let fwd = &trees.forward;
+        assert!(fwd.len() > 30, "{name}: only {} forward nodes", fwd.len());
+        assert_eq!(out.stats.forward_nodes, fwd.len() as u64);
+        for (i, node) in fwd.nodes.iter().enumerate().skip(1) {
+            let Edge::Rollout { start, len } = node.edge else {
+                panic!("{name}: forward node {i} has edge {:?}", node.edge);
+            };
+            let parent = &fwd.nodes[node.parent.expect("non-root") as usize];
+            let controls = &fwd.controls[start as usize..(start + len) as usize * nu];
+            let states = m.rollout(&parent.q[..nx], controls);
+            assert_eq!(&states[len as usize * nx..], &node.q[..nx], "{name}: node {i} does not replay exactly");
+            assert_eq!(node.step, parent.step + len as i64, "{name}: node {i} time");
+            assert!(controls.chunks(nu).all(|u| m.control_violation(u) == 0.0));
+            for (k, x) in states.chunks(nx).enumerate() {
+                assert_eq!(m.state_violation(x), 0.0);
+                assert!(sc.world().is_free(m, x, (parent.step + k as i64) as f64 * dt), "{name}: node {i} collides");
+            }
+        }
+        assert!(out.stats.collision_checks > 0);
+        assert!(trees.reverse.len() > 4, "{name}: the reverse tree did not grow");
+    }
+    // Random action rollouts happen in both.
+    for name in ["kist", "st-gbrrt"] {
+        let (out, _) = solve(name, &sc, &lib, 6, &Termination::iterations(300));
+        assert!(out.stats.rollouts > 0, "{name} made no random action rollout");
+    }
+}
+
+fn solves_every_seed(name: &str, scenario_name: &str, iterations: u64) {
+    let sc = scenario(scenario_name);
+    let lib = library(&sc, 300);
+    let planner = dynoflux_planners::make_planner(name).unwrap();
+    let mut failed = Vec::new();
+    for seed in 0..10 {
+        let out = first_solution(planner.as_ref(), &sc, &lib, seed, iterations);
+        assert_checked(&sc, &out);
+        if out.status != Status::Solved {
+            failed.push(seed);
+        }
+    }
+    assert!(failed.is_empty(), "{name} failed {scenario_name} with seeds {failed:?}");
+}
+
+#[test]
+fn kist_solves_the_empty_world_with_every_seed() {
+    solves_every_seed("kist", "empty", 3000);
+}
+
+#[test]
+fn kist_solves_the_revolving_door_with_every_seed() {
+    solves_every_seed("kist", "revolving_door", 3000);
+}
+
+#[test]
+fn st_gbrrt_solves_the_empty_world_with_every_seed() {
+    solves_every_seed("st-gbrrt", "empty", 3000);
+}
+
+#[test]
+fn st_gbrrt_solves_the_revolving_door_with_every_seed() {
+    solves_every_seed("st-gbrrt", "revolving_door", 3000);
+}
+
+#[test]
+fn kist_waits_in_the_wait_room_on_most_seeds() {
+    let sc = scenario("wait_room");
+    let lib = library(&sc, 300);
+    let mut planner = Kist::default();
+    // Smaller batches than the paper's b = 1200 let the time window reach the
+    // gate's opening at 30 s within the test's iteration budget.
+    planner.set_param("batch", 300.0).unwrap();
+    let mut solved = 0;
+    for seed in 0..10 {
+        let out = first_solution(&planner, &sc, &lib, seed, 6000);
+        assert_checked(&sc, &out);
+        if let Some(best) = out.best() {
+            assert!(best.cost > 30.0, "the gate is closed until t = 30 s");
+            solved += 1;
+        }
+    }
+    assert!(solved >= 6, "KIST solved the wait room with only {solved} of 10 seeds");
+}
+
+#[test]
+fn same_seed_same_outcome() {
+    let sc = scenario("revolving_door");
+    let lib = library(&sc, 200);
+    for name in ["kist", "st-gbrrt"] {
+        let t = Termination::iterations(600);
+        let (a, _) = solve(name, &sc, &lib, 3, &t);
+        let (b, _) = solve(name, &sc, &lib, 3, &t);
+        assert_eq!(a.status, b.status, "{name}");
+        assert_eq!(a.stats.iterations, b.stats.iterations, "{name}");
+        assert_eq!(a.stats.forward_nodes, b.stats.forward_nodes, "{name}");
+        assert_eq!(a.stats.reverse_nodes, b.stats.reverse_nodes, "{name}");
+        assert_eq!(a.stats.collision_checks, b.stats.collision_checks, "{name}");
+        assert_eq!(a.stats.rollouts, b.stats.rollouts, "{name}");
+        let sa: Vec<_> = a.solutions.iter().map(|s| (&s.states, &s.controls, s.cost)).collect();
+        let sb: Vec<_> = b.solutions.iter().map(|s| (&s.states, &s.controls, s.cost)).collect();
+        assert_eq!(sa, sb, "{name}");
+    }
+}

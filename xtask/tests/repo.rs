@@ -1,0 +1,147 @@
+//! Repository checks that run as ordinary tests, so nothing is CI-only:
+//! the crate dependency direction, where polars may appear, that
+//! ARCHITECTURE.md names only paths that exist, and that `.ci/run` calls the
+//! README's test command.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Our crates, bottom layer first. A crate may depend only on crates of a
+/// strictly lower layer (ARCHITECTURE.md, "Dependency direction").
+const LAYERS: &[(&str, u32)] = &[
+    ("dynoflux-dynamics", 0),
+    ("dynoflux-collision", 1),
+    ("dynoflux-ddp", 2),
+    ("dynoflux-scenario", 2),
+    ("dynoflux-primitives", 3),
+    ("dynoflux-planners", 4),
+    ("dynoflux-bench", 5),
+    ("dynoflux-report", 6),
+    ("dynoflux-cli", 6),
+    ("xtask", 7),
+];
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+fn metadata() -> serde_json::Value {
+    let out = Command::new(env!("CARGO"))
+        .args(["metadata", "--format-version", "1", "--offline"])
+        .current_dir(root())
+        .output()
+        .expect("cargo metadata runs");
+    assert!(out.status.success(), "cargo metadata failed: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn layer(name: &str) -> Option<u32> {
+    LAYERS.iter().find(|(n, _)| *n == name).map(|(_, l)| *l)
+}
+
+#[test]
+fn crate_dependencies_point_strictly_downward() {
+    let meta = metadata();
+    let members: Vec<String> =
+        meta["workspace_members"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_owned()).collect();
+    let mut checked = 0;
+    for pkg in meta["packages"].as_array().unwrap() {
+        if !members.contains(&pkg["id"].as_str().unwrap().to_owned()) {
+            continue;
+        }
+        let name = pkg["name"].as_str().unwrap();
+        let own =
+            layer(name).unwrap_or_else(|| panic!("crate {name} has no layer: add it to LAYERS and ARCHITECTURE.md"));
+        for dep in pkg["dependencies"].as_array().unwrap() {
+            // Dev-dependencies may reach anywhere below the crate; normal and build
+            // dependencies are held to the same rule, so check them all.
+            let dep_name = dep["name"].as_str().unwrap();
+            if let Some(l) = layer(dep_name) {
+                assert!(l < own, "{name} (layer {own}) depends on {dep_name} (layer {l}): against the direction");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 1, "expected at least one internal dependency edge");
+}
+
+/// polars is heavy: only the report crate may pull it in, and nothing that
+/// the runs or xtask link may depend on the report crate.
+#[test]
+fn polars_stays_in_the_report_crate() {
+    let meta = metadata();
+    let resolve = &meta["resolve"]["nodes"];
+    let names: BTreeMap<String, String> = meta["packages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p["id"].as_str().unwrap().to_owned(), p["name"].as_str().unwrap().to_owned()))
+        .collect();
+    let deps: BTreeMap<String, Vec<String>> = resolve
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| {
+            let id = n["id"].as_str().unwrap().to_owned();
+            let ds = n["deps"].as_array().unwrap().iter().map(|d| d["pkg"].as_str().unwrap().to_owned()).collect();
+            (id, ds)
+        })
+        .collect();
+    for (id, name) in &names {
+        if !name.starts_with("dynoflux-") && name != "xtask" {
+            continue;
+        }
+        // Walk the normal dependency closure.
+        let mut stack = vec![id.clone()];
+        let mut seen = std::collections::BTreeSet::new();
+        while let Some(cur) = stack.pop() {
+            if !seen.insert(cur.clone()) {
+                continue;
+            }
+            for d in deps.get(&cur).into_iter().flatten() {
+                stack.push(d.clone());
+            }
+        }
+        let has_polars = seen.iter().any(|d| names.get(d).is_some_and(|n| n == "polars"));
+        if name != "dynoflux-report" {
+            assert!(!has_polars, "{name} pulls in polars; only dynoflux-report may");
+        }
+    }
+}
+
+#[test]
+fn architecture_names_only_existing_paths() {
+    let text = std::fs::read_to_string(root().join("ARCHITECTURE.md")).unwrap();
+    let mut count = 0;
+    // Paths are written in backticks and contain a slash or end in a known extension.
+    for chunk in text.split('`').skip(1).step_by(2) {
+        let looks_like_path = (chunk.contains('/') || chunk.ends_with(".md") || chunk.ends_with(".toml"))
+            && !chunk.contains(' ')
+            && !chunk.contains("://")
+            && !chunk.contains('<')
+            && !chunk.starts_with("../");
+        if looks_like_path {
+            let p = root().join(chunk.trim_end_matches('/'));
+            assert!(p.exists(), "ARCHITECTURE.md names `{chunk}`, which does not exist");
+            count += 1;
+        }
+    }
+    assert!(count >= 5, "ARCHITECTURE.md should name the crates' paths");
+    for entry in std::fs::read_dir(root().join("crates")).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(text.contains(&format!("crates/{name}")), "ARCHITECTURE.md does not describe crates/{name}");
+    }
+}
+
+#[test]
+fn ci_runs_the_readme_test_command() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
+    let ci = std::fs::read_to_string(root().join(".ci/run")).unwrap();
+    let line = readme
+        .lines()
+        .map(str::trim)
+        .find(|l| l.starts_with("cargo test"))
+        .expect("README.md gives a `cargo test` command on its own line");
+    assert!(ci.lines().any(|l| l.trim() == line), ".ci/run does not run README's test command `{line}`");
+}
