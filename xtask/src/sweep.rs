@@ -11,6 +11,12 @@ use std::path::PathBuf;
 pub struct SweepArgs {
     /// The sweep file (TOML); the shipped ones are in crates/dynoflux-bench/sweeps/.
     file: PathBuf,
+    /// Planner names, comma-separated (default: the file's).
+    #[arg(long)]
+    planners: Option<String>,
+    /// Scenario globs or names (`unicycle1/wait`), comma-separated (default: the file's).
+    #[arg(long)]
+    scenarios: Option<String>,
     /// Runs per (scenario, configuration): seeds 0..N (default: the file's).
     #[arg(long)]
     runs: Option<u64>,
@@ -43,6 +49,8 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
             argv.push(v.into());
         }
     };
+    opt("planners", args.planners.clone());
+    opt("scenarios", args.scenarios.clone());
     opt("runs", args.runs.map(|v| v.to_string()));
     opt("time-limit", args.time_limit.map(|v| v.to_string()));
     opt("jobs", args.jobs.map(|v| v.to_string()));

@@ -177,12 +177,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             for n in &report.notes {
                 eprintln!("note: {n}");
             }
-            println!(
-                "{}: {} records ({} duplicates left out)",
-                output.display(),
-                report.written,
-                report.duplicates
-            );
+            println!("{}: {} records ({} duplicates left out)", output.display(), report.written, report.duplicates);
             Ok(())
         }
         Command::Summary { inputs, long } => {

@@ -246,7 +246,12 @@ fn load_scenarios(root: &Path, file: &ExperimentFile, origin: &str) -> Result<Ve
         if s.name().contains('|') {
             return Err(BenchError::config(origin, "scenarios", format!("{f}: name `{}` contains `|`", s.name())));
         }
-        out.push(ScenarioEntry { file: f, name: s.name().to_owned(), hash: s.source_hash().to_owned(), robot: s.robot() });
+        out.push(ScenarioEntry {
+            file: f,
+            name: s.name().to_owned(),
+            hash: s.source_hash().to_owned(),
+            robot: s.robot(),
+        });
     }
     Ok(out)
 }
@@ -412,10 +417,8 @@ impl Experiment {
 /// `[A-Za-z0-9._=-]` become `_`, and a hash of the run id keeps distinct ids
 /// distinct.
 pub fn trajectory_file(run_id: &str) -> String {
-    let safe: String = run_id
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || "._=-".contains(c) { c } else { '_' })
-        .collect();
+    let safe: String =
+        run_id.chars().map(|c| if c.is_ascii_alphanumeric() || "._=-".contains(c) { c } else { '_' }).collect();
     let hash = &dynoflux_scenario::fnv1a64_hex(run_id.as_bytes())[..8];
     format!("trajectories/{safe}-{hash}.json")
 }

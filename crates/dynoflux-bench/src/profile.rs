@@ -173,7 +173,8 @@ impl ExperimentFile {
             "quick" => Ok((Self::from_toml_str(QUICK, "profiles/quick.toml")?, "profiles/quick.toml".into())),
             "paper" => Ok((Self::from_toml_str(PAPER, "profiles/paper.toml")?, "profiles/paper.toml".into())),
             path => {
-                let text = std::fs::read_to_string(path).map_err(|e| BenchError::io(Path::new(path), "cannot read", e))?;
+                let text =
+                    std::fs::read_to_string(path).map_err(|e| BenchError::io(Path::new(path), "cannot read", e))?;
                 Ok((Self::from_toml_str(&text, path)?, path.to_owned()))
             }
         }
@@ -358,6 +359,26 @@ mod tests {
     }
 
     #[test]
+    fn shipped_sweeps_parse_and_name_declared_parameters() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps");
+        let mut count = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let (f, _) = ExperimentFile::load(path.to_str().unwrap()).unwrap();
+            assert!(f.is_sweep(), "{}", path.display());
+            for planner in &f.planners {
+                let p = crate::registry::make(planner, false).unwrap();
+                for key in f.grid.keys().filter(|k| ![GRID_PRIMITIVE_COUNT, GRID_PRIMITIVE_KIND].contains(&k.as_str()))
+                {
+                    assert!(p.params().iter().any(|(n, _)| n == key), "{}: {planner} has no `{key}`", path.display());
+                }
+            }
+            count += 1;
+        }
+        assert!(count >= 6, "the paper's study: kind, density (2), delta, b and f, lambda");
+    }
+
+    #[test]
     fn integers_are_numbers_and_seeds_default_to_runs() {
         let f = ExperimentFile::from_toml_str(&format!("{BASE}[params]\nb = 1200\n"), "t.toml").unwrap();
         assert_eq!(f.params["b"], 1200.0);
@@ -366,13 +387,13 @@ mod tests {
 
     #[test]
     fn errors_name_the_key() {
-        let e = ExperimentFile::from_toml_str(&BASE.replace("time_limit = 5", "time_limit = -1"), "t.toml")
-            .unwrap_err();
+        let e =
+            ExperimentFile::from_toml_str(&BASE.replace("time_limit = 5", "time_limit = -1"), "t.toml").unwrap_err();
         assert_eq!(e.to_string(), "t.toml: time_limit: must be a positive number of seconds, got -1");
         let e = ExperimentFile::from_toml_str(&format!("{BASE}tiem_limit = 3\n"), "t.toml").unwrap_err();
         assert!(e.to_string().contains("line 6") && e.to_string().contains("unknown field `tiem_limit`"), "{e}");
-        let e = ExperimentFile::from_toml_str(&format!("{BASE}[grid]\nprimitive_kind = ['fast']\n"), "t.toml")
-            .unwrap_err();
+        let e =
+            ExperimentFile::from_toml_str(&format!("{BASE}[grid]\nprimitive_kind = ['fast']\n"), "t.toml").unwrap_err();
         assert!(e.to_string().starts_with("t.toml: grid.primitive_kind[0]: unknown kind `fast`"), "{e}");
         let e = ExperimentFile::from_toml_str(&format!("{BASE}seeds = [1]\n"), "t.toml").unwrap_err();
         assert!(e.to_string().contains("either `runs` or `seeds`"), "{e}");

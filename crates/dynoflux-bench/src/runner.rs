@@ -108,6 +108,9 @@ pub fn run_experiment(experiment: &Experiment, opts: &RunnerOptions) -> Result<R
     let out_dir = std::path::absolute(&opts.out_dir).map_err(|e| BenchError::io(&opts.out_dir, "cannot resolve", e))?;
     std::fs::create_dir_all(out_dir.join("trajectories"))
         .map_err(|e| BenchError::io(&out_dir, "cannot create folder", e))?;
+    if let Some(dir) = opts.records.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| BenchError::io(dir, "cannot create folder", e))?;
+    }
     // Take the lock before reading, so that a concurrent experiment cannot
     // append between our read and our first write.
     let _lock = RecordsLock::acquire(&opts.records)?;
@@ -192,17 +195,32 @@ pub fn run_experiment(experiment: &Experiment, opts: &RunnerOptions) -> Result<R
 }
 
 /// Refuses to resume into a records file whose runs were made under other
-/// settings (another experiment, time limit or iteration limit).
+/// settings: another experiment, time limit or iteration limit, or, for a
+/// configuration label and scenario of this experiment, other parameter
+/// values, other primitives or another version of the scenario file.
 fn check_compatible(existing: &[RunRecord], exp: &Experiment, path: &Path) -> Result<(), BenchError> {
+    let fresh = "use another --experiment (or --out) to keep the runs comparable";
     for r in existing {
+        let config = exp.configs.iter().find(|c| c.label == r.config);
+        let scenario = exp.scenarios.iter().find(|s| s.name == r.scenario);
+        let primitives = config.zip(scenario).and_then(|(c, s)| c.primitives.get(&s.robot));
         let reason = if r.experiment != exp.name {
-            format!("holds runs of experiment `{}`, not `{}`: use another --out or --experiment", r.experiment, exp.name)
+            format!(
+                "holds runs of experiment `{}`, not `{}`: use another --out or --experiment",
+                r.experiment, exp.name
+            )
         } else if r.time_limit != exp.time_limit || r.iteration_limit != exp.iteration_limit {
             format!(
                 "holds runs with time limit {} s and iteration limit {:?}, this invocation asks for {} s and {:?}: \
-                 use another --experiment (or --out) to keep the runs comparable",
+                 {fresh}",
                 r.time_limit, r.iteration_limit, exp.time_limit, exp.iteration_limit
             )
+        } else if config.is_some_and(|c| c.params != r.params) {
+            format!("holds runs of `{}` with other parameter values than now: {fresh}", r.config)
+        } else if primitives.is_some_and(|p| p.hash != r.primitives_hash) {
+            format!("holds runs of `{}` on {} with other primitives than now: {fresh}", r.config, r.scenario)
+        } else if scenario.is_some_and(|s| s.hash != r.scenario_hash) {
+            format!("holds runs on {} made before its scenario file changed: {fresh}", r.scenario_file)
         } else {
             continue;
         };
@@ -334,7 +352,8 @@ pub fn run_child(exe: &Path, request: &WorkerRequest, kill_after: f64) -> RunRes
 fn failure_message(stderr: &str) -> String {
     let lines: Vec<&str> = stderr.lines().collect();
     if let Some(start) = lines.iter().rposition(|l| l.contains("panicked at")) {
-        let end = lines[start..].iter().position(|l| l.starts_with("stack backtrace:") || l.starts_with("note: run with"));
+        let end =
+            lines[start..].iter().position(|l| l.starts_with("stack backtrace:") || l.starts_with("note: run with"));
         let end = end.map_or(lines.len(), |e| start + e);
         return lines[start..end].join("\n");
     }

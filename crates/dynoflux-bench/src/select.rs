@@ -42,11 +42,7 @@ pub fn select_files(root: &Path, patterns: &[String], origin: &str, key: &str) -
 /// wildcard or a `.toml` ending stays as it is.
 fn normalize_pattern(p: &str) -> String {
     let p = p.trim().trim_start_matches("./");
-    if p.contains(['*', '?']) || p.ends_with(".toml") {
-        p.to_owned()
-    } else {
-        format!("scenarios/{p}.toml")
-    }
+    if p.contains(['*', '?']) || p.ends_with(".toml") { p.to_owned() } else { format!("scenarios/{p}.toml") }
 }
 
 fn walk(dir: &Path, rel: &str, segments: &[&str], out: &mut Vec<String>) {

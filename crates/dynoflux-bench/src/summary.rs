@@ -239,8 +239,19 @@ impl Summary {
     /// wide table unreadable.
     pub fn long_markdown(&self) -> String {
         let header = [
-            "instance", "config", "runs", "ok", "errors", "sr", "sr 95 %", "t_1 mean", "t_1 median", "t_1 IQR",
-            "c mean", "c median", "c IQR",
+            "instance",
+            "config",
+            "runs",
+            "ok",
+            "errors",
+            "sr",
+            "sr 95 %",
+            "t_1 mean",
+            "t_1 median",
+            "t_1 IQR",
+            "c mean",
+            "c median",
+            "c IQR",
         ];
         let mut rows = vec![header.iter().map(|s| (*s).to_owned()).collect::<Vec<_>>()];
         for (i, name) in self.scenarios.iter().enumerate() {

@@ -104,7 +104,13 @@ impl Planner for TestPlanner {
 }
 
 impl TestPlanner {
-    fn forward(&self, problem: &Problem<'_>, termination: &Termination, rng: &mut ChaCha8Rng, started: Instant) -> Outcome {
+    fn forward(
+        &self,
+        problem: &Problem<'_>,
+        termination: &Termination,
+        rng: &mut ChaCha8Rng,
+        started: Instant,
+    ) -> Outcome {
         let model = problem.model;
         let scenario = problem.scenario;
         let mut stats = Stats::default();

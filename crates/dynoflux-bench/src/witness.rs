@@ -75,9 +75,8 @@ pub struct WitnessReport {
 impl WitnessReport {
     /// The calibration table (Markdown).
     pub fn markdown(&self) -> String {
-        let mut out = String::from(
-            "| instance | best c [s] | paper c [s] | ratio | witness |\n|---|---|---|---|---|\n",
-        );
+        let mut out =
+            String::from("| instance | best c [s] | paper c [s] | ratio | witness |\n|---|---|---|---|---|\n");
         for e in &self.entries {
             let opt = |x: Option<f64>| x.map(num).unwrap_or_else(|| "-".into());
             let ratio = match e.ratio() {
@@ -158,7 +157,11 @@ pub fn update_witnesses(root: &Path, records_files: &[PathBuf]) -> Result<Witnes
                         best = Some(t);
                         break;
                     }
-                    report.notes.push(format!("{run}: {} fails the re-check: {}", path.display(), rep.failures().join(", ")));
+                    report.notes.push(format!(
+                        "{run}: {} fails the re-check: {}",
+                        path.display(),
+                        rep.failures().join(", ")
+                    ));
                 }
                 Err(e) => report.notes.push(format!("{run}: {e}")),
             }

@@ -107,10 +107,11 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
         ));
     }
     let model = scenario.model();
-    let library = match MotionLibrary::load(&request.root.join(&plan.primitives), model, Some(plan.primitive_count as usize)) {
-        Ok(l) => l,
-        Err(e) => return fail(format!("cannot load the primitives: {e}")),
-    };
+    let library =
+        match MotionLibrary::load(&request.root.join(&plan.primitives), model, Some(plan.primitive_count as usize)) {
+            Ok(l) => l,
+            Err(e) => return fail(format!("cannot load the primitives: {e}")),
+        };
     if library.set.header.content_hash != plan.primitives_hash {
         return fail(format!(
             "{} changed since the experiment was planned (hash {} instead of {})",
@@ -182,7 +183,11 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
     }
     let file = request.out_dir.join(&plan.trajectory);
     if let Err(e) = save(&file, &to_trajectory(best)) {
-        return RunResult { error: Some(format!("cannot save the trajectory: {e}")), outcome: RunOutcome::Error, ..base };
+        return RunResult {
+            error: Some(format!("cannot save the trajectory: {e}")),
+            outcome: RunOutcome::Error,
+            ..base
+        };
     }
     RunResult {
         outcome: RunOutcome::Solved,

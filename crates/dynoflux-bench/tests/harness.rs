@@ -56,14 +56,13 @@ impl Fixture {
 
     /// Runs `dynoflux-bench <args> --root <root> --test-planners`.
     fn bench(&self, args: &[&str]) -> Output {
-        let out = Command::new(EXE)
+        Command::new(EXE)
             .args(args)
             .arg("--root")
             .arg(&self.root)
             .args(["--test-planners", "--no-progress-bar"])
             .output()
-            .unwrap();
-        out
+            .unwrap()
     }
 
     fn bench_ok(&self, args: &[&str]) -> String {
@@ -192,6 +191,10 @@ fn resuming_completes_the_matrix_without_duplicates() {
     let out = fx.bench(&["run", "--profile", p, "--time-limit", "5", "--no-summary"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("time limit"), "{out:?}");
+    let changed = fx.write("changed.toml", &format!("{TINY}[params]\nspeed = 0.5\n"));
+    let out = fx.bench(&["run", "--profile", changed.to_str().unwrap(), "--no-summary"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("other parameter values"), "{out:?}");
 }
 
 #[test]
@@ -231,7 +234,8 @@ fn a_panicking_or_hanging_planner_is_an_error_and_the_rest_complete() {
     let fx = Fixture::new("panic");
     let profile = fx.write(
         "panic.toml",
-        &TINY.replace("[\"test-forward\", \"test-none\"]", "[\"test-forward\", \"test-panic\", \"test-hang\"]")
+        &TINY
+            .replace("[\"test-forward\", \"test-none\"]", "[\"test-forward\", \"test-panic\", \"test-hang\"]")
             .replace("time_limit = 30.0", "time_limit = 0.3")
             .replace("runs = 2", "runs = 1"),
     );
@@ -314,7 +318,9 @@ fn a_sweep_tags_every_record_with_its_grid_point() {
     assert_eq!(hashes.len(), 2, "10 and 20 primitives are different sets");
     // Driving at half speed takes about twice as long.
     let cost = |label: &str| records.iter().find(|r| r.config == label).unwrap().cost_best.unwrap();
-    assert!(cost("test-forward[primitive_count=20,speed=0.5]") > 1.8 * cost("test-forward[primitive_count=20,speed=1]"));
+    assert!(
+        cost("test-forward[primitive_count=20,speed=0.5]") > 1.8 * cost("test-forward[primitive_count=20,speed=1]")
+    );
     assert!(stdout.contains("| test/line_a "), "{stdout}");
 
     // A sweep over a parameter a planner does not have is refused up front.
@@ -331,7 +337,9 @@ fn witnesses_keep_the_cheapest_checked_solution() {
     // A slow experiment first, then a fast one: the witness improves once.
     let slow = fx.write(
         "slow.toml",
-        &(TINY.replace("name = \"tiny\"", "name = \"slow\"").replace("planners = [\"test-forward\", \"test-none\"]\n", "")
+        &(TINY
+            .replace("name = \"tiny\"", "name = \"slow\"")
+            .replace("planners = [\"test-forward\", \"test-none\"]\n", "")
             + "[[configs]]\nplanner = \"test-forward\"\nparams = { speed = 0.5 }\n"),
     );
     fx.bench_ok(&["run", "--profile", slow.to_str().unwrap(), "--no-summary"]);
@@ -359,7 +367,8 @@ fn witnesses_keep_the_cheapest_checked_solution() {
 
     // Calibration: line_a's paper cost near ours, line_b's far off.
     let a = fx.root.join("scenarios/test/line_a.toml");
-    let text = std::fs::read_to_string(&a).unwrap().replace("[world]", &format!("paper_cost = {}\n[world]", best_fast * 1.1));
+    let text =
+        std::fs::read_to_string(&a).unwrap().replace("[world]", &format!("paper_cost = {}\n[world]", best_fast * 1.1));
     std::fs::write(&a, text).unwrap();
     let b = fx.root.join("scenarios/test/line_b.toml");
     let text = std::fs::read_to_string(&b).unwrap().replace("[world]", "paper_cost = 100.0\n[world]");

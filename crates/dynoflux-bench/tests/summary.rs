@@ -84,7 +84,10 @@ fn summary_numbers_match_the_hand_computation() {
     let long = s.long_markdown();
     let line = long.lines().find(|l| l.starts_with("| u/a ") && l.contains("| q ")).unwrap();
     let cells: Vec<&str> = line.split('|').map(str::trim).filter(|c| !c.is_empty()).collect();
-    assert_eq!(cells, vec!["u/a", "q", "4", "3", "1", "**0.75**", "[0.30, 0.95]", "**1.67**", "1.00", "1.50", "12.0", "13.0", "2.50"]);
+    assert_eq!(
+        cells,
+        vec!["u/a", "q", "4", "3", "1", "**0.75**", "[0.30, 0.95]", "**1.67**", "1.00", "1.50", "12.0", "13.0", "2.50"]
+    );
 }
 
 #[test]

@@ -2,7 +2,10 @@
 //! FDDP needs 0.23 / 0.43 / 0.86 ms for T = 50 / 100 / 200; BoxFDDP with
 //! |u| <= 0.5 needs 4.0 ms at T = 50 and does not converge at 100 and 200),
 //! and a repair-sized problem: unicycle1, K = 150, a discontinuous guess,
-//! 10 static and 5 moving discs.
+//! 10 static and 5 moving discs (`tests/common`'s `repair_problem`).
+//!
+//! The one-solve summary lines on stderr give status, iterations and the
+//! solver's own wall time; criterion gives the distribution.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -11,7 +14,7 @@ use std::hint::black_box;
 
 use common::{CROCO_X0, CrocoUnicycle, CrocoUnicycleCost, croco_warm_start, repair_problem};
 use criterion::{Criterion, criterion_group, criterion_main};
-use dynoflux_ddp::{DynamicsCurvature, RepairCost, Solution, SolverOptions, Workspace, solve_with};
+use dynoflux_ddp::{DistanceField, DynamicsCurvature, RepairCost, Solution, SolverOptions, Workspace, solve_with};
 use dynoflux_dynamics::RobotKind;
 
 fn report(name: &str, sol: &Solution) {
@@ -57,10 +60,18 @@ fn repair(c: &mut Criterion) {
     let cost = RepairCost::for_model(model.as_ref(), &goal, Some([[-3.0, -3.0], [3.0, 3.0]]), Some(&field)).unwrap();
     let mut group = c.benchmark_group("repair");
     for (name, options) in [
-        ("unicycle1_K150_gauss_newton", SolverOptions::repair()),
+        ("unicycle1_K150_full_ddp", SolverOptions::repair()),
         (
-            "unicycle1_K150_full_ddp",
-            SolverOptions { dynamics_curvature: DynamicsCurvature::FiniteDifference, ..SolverOptions::repair() },
+            "unicycle1_K150_gauss_newton",
+            SolverOptions { dynamics_curvature: DynamicsCurvature::GaussNewton, ..SolverOptions::repair() },
+        ),
+        (
+            "unicycle1_K150_gauss_newton_reg100",
+            SolverOptions {
+                dynamics_curvature: DynamicsCurvature::GaussNewton,
+                reg_init: 100.0,
+                ..SolverOptions::repair()
+            },
         ),
     ] {
         let mut ws = Workspace::default();
@@ -68,7 +79,7 @@ fn repair(c: &mut Criterion) {
         report(name, &sol);
         let mut grad = [0.0; 3];
         let min = (0..=150)
-            .map(|k| field.signed_distance_at(&sol.states[k * 3..(k + 1) * 3], k as f64 * 0.1, &mut grad))
+            .map(|k| field.signed_distance(&sol.states[k * 3..(k + 1) * 3], k as f64 * 0.1, 1e9, &mut grad))
             .fold(f64::MAX, f64::min);
         eprintln!("{name}: min clearance {min:.4} m, goal distance {:.4}", model.distance(&sol.states[450..], &goal));
         group.bench_function(name, |b| {
@@ -76,15 +87,6 @@ fn repair(c: &mut Criterion) {
         });
     }
     group.finish();
-}
-
-trait At {
-    fn signed_distance_at(&self, x: &[f64], t: f64, grad: &mut [f64]) -> f64;
-}
-impl<F: dynoflux_ddp::DistanceField> At for F {
-    fn signed_distance_at(&self, x: &[f64], t: f64, grad: &mut [f64]) -> f64 {
-        self.signed_distance(x, t, 1e9, grad)
-    }
 }
 
 criterion_group! {

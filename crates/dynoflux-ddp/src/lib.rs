@@ -75,7 +75,9 @@
 //! analytic Jacobians (full DDP). That costs `nx + nu` Jacobian
 //! evaluations per knot and iteration, and pays off where the optimum uses
 //! the nonholonomic curvature: parking-like manoeuvres under tight control
-//! limits and collision detours.
+//! limits and collision detours. Where the curvature makes the model
+//! untrustworthy (a line search needed a step shorter than 1/2), the next
+//! pass is Gauss-Newton.
 //!
 //! The returned trajectory is the last accepted iterate: controls are always
 //! inside the box; states are a rollout when `max_gap` is zero.

@@ -59,9 +59,12 @@ pub enum DynamicsCurvature {
     /// Full DDP: add `sum_i V'_x,i * Hessian(step_i)` to `Q_xx`, `Q_uu`,
     /// `Q_ux`, computed by forward differences of the analytic Jacobians
     /// (`nx + nu` extra Jacobian evaluations per knot and iteration).
-    /// `Q_uu` can then be indefinite, which the regularisation handles. Much
-    /// faster on problems whose optimum exploits the nonholonomic curvature
-    /// (e.g. parking-like manoeuvres under tight control limits).
+    /// `Q_uu` can then be indefinite, which the regularisation handles; after
+    /// a line search that needed a step shorter than 1/2 the next backward
+    /// pass is Gauss-Newton (the curvature returns after a longer step).
+    /// Much faster where the optimum exploits the nonholonomic curvature
+    /// (collision detours, parking-like manoeuvres under tight control
+    /// limits).
     FiniteDifference,
 }
 
@@ -91,9 +94,9 @@ impl SolverOptions {
     /// `th_stop = 1e-2` and 50 iterations, with the dynamics' curvature
     /// ([`DynamicsCurvature::FiniteDifference`]), everything else as
     /// `Default`. On the benchmark's repair problems (unicycle1, K = 150, 15
-    /// discs) full DDP needs 6 to 9 iterations where Gauss-Newton needs 17 to
-    /// 50 (9 to 23 from Dynoplan's initial regularisation 100), and it is
-    /// about twice as fast overall.
+    /// discs, six seeds) full DDP needs 5 to 9 iterations where Gauss-Newton
+    /// needs 17 to 50 (9 to 23 from Dynoplan's initial regularisation 100),
+    /// and is two to five times faster overall.
     pub fn repair() -> Self {
         Self { th_stop: 1e-2, dynamics_curvature: DynamicsCurvature::FiniteDifference, ..Self::default() }
     }

@@ -11,7 +11,7 @@ use nalgebra::DMatrix;
 
 use crate::box_qp::{BoxQp, NotPositiveDefinite};
 use crate::cost::{Cost, RunningDerivatives, TerminalDerivatives};
-use crate::dense::{bilinear, cholesky, dot, gemm, gemm_tn_add, gemv_add, gemv_t_add};
+use crate::dense::{bilinear, dot, gemm, gemm_tn_add, gemv_add, gemv_t_add};
 use crate::options::{DynamicsCurvature, SolverOptions};
 use crate::solution::{Solution, SolveError, Termination};
 use crate::warm_start::smooth_guess;
@@ -19,6 +19,13 @@ use crate::warm_start::smooth_guess;
 /// A model reduction this small (relative to the cost) is rounding noise: it
 /// counts as no predicted decrease in the line search's acceptance test.
 const ROUNDING_REDUCTION: f64 = 1e-12;
+
+/// With [`DynamicsCurvature::FiniteDifference`], the backward pass uses the
+/// curvature only if the previous line search accepted a step of at least
+/// this; after a shorter step (the full-DDP model was not trusted, typically
+/// because the curvature made `V_xx` strongly indefinite) one Gauss-Newton
+/// pass follows.
+const CURVATURE_TRUST_STEP: f64 = 0.5;
 
 /// Runs `$body` with `$n`, `$m` bound to the state and control dimensions,
 /// as literals for the shipped models' sizes (3 to 6 states, 2 controls).
@@ -132,6 +139,11 @@ pub struct Workspace {
     /// Largest diagonal entry of the unregularised `Q_uu` in the last
     /// backward pass (the scale the regularisation is compared with).
     quu_scale: f64,
+    /// Per-knot dynamics curvature of the last backward pass (`(nx + nu)^2`
+    /// each), allocated on the first full-DDP solve; valid when
+    /// `curvature_used`.
+    hz: Vec<f64>,
+    curvature_used: bool,
     scratch: Scratch,
 }
 
@@ -157,6 +169,7 @@ struct Scratch {
     dx: Vec<f64>,
     dx_next: Vec<f64>,
     du: Vec<f64>,
+    z: Vec<f64>,
     qp: Option<BoxQp>,
     curv: Curvature,
 }
@@ -261,6 +274,8 @@ impl Workspace {
             kff: vec![0.0; steps * nu],
             kfb: vec![0.0; steps * nu * nx],
             quu_scale: 0.0,
+            hz: Vec::new(),
+            curvature_used: false,
             scratch: Scratch {
                 jac_x: DMatrix::zeros(nx, nx),
                 jac_u: DMatrix::zeros(nx, nu),
@@ -281,6 +296,7 @@ impl Workspace {
                 dx: vec![0.0; nx],
                 dx_next: vec![0.0; nx],
                 du: vec![0.0; nu],
+                z: vec![0.0; nx + nu],
                 qp: Some(BoxQp::new(nu)),
                 curv: Curvature {
                     x: vec![0.0; nx],
@@ -370,13 +386,17 @@ impl<M: Dynamics + ?Sized, C: Cost + ?Sized> Run<'_, M, C> {
         let initial_cost = cost;
         let mut reg = opt.reg_init.min(opt.reg_max);
         let mut counters = Counters::default();
+        let mut last_alpha = 1.0f64;
         let status = if !cost.is_finite() {
             Termination::Diverged
         } else {
             loop {
-                // Backward pass, repeated with more regularisation while Q_uu
-                // is not positive definite.
-                let curvature = opt.dynamics_curvature == DynamicsCurvature::FiniteDifference;
+                // Full DDP only while its model earns trust: after a step
+                // shorter than 1/2 the next pass is Gauss-Newton. The backward
+                // pass is repeated with more regularisation while Q_uu is not
+                // positive definite.
+                let curvature =
+                    opt.dynamics_curvature == DynamicsCurvature::FiniteDifference && last_alpha >= CURVATURE_TRUST_STEP;
                 let backward = loop {
                     counters.backward_passes += 1;
                     if self.backward(reg, curvature).is_ok() {
@@ -432,6 +452,7 @@ impl<M: Dynamics + ?Sized, C: Cost + ?Sized> Run<'_, M, C> {
                     }
                     alpha *= 0.5;
                 }
+                last_alpha = accepted.map_or(0.0, |(a, _)| a);
                 match accepted {
                     Some((alpha, _)) => {
                         let ws = &mut *self.ws;
@@ -559,6 +580,10 @@ impl<M: Dynamics + ?Sized, C: Cost + ?Sized> Run<'_, M, C> {
         ws.vx[steps * nx..].copy_from_slice(&ws.lx[steps * nx..]);
         ws.vxx[steps * n2..].copy_from_slice(&ws.lxx[steps * n2..]);
         let (u_lb, u_ub) = (self.model.control_lower(), self.model.control_upper());
+        ws.curvature_used = curvature;
+        if curvature && ws.hz.is_empty() {
+            ws.hz = vec![0.0; steps * (nx + nu) * (nx + nu)];
+        }
         let sc = &mut ws.scratch;
         let qp = sc.qp.as_mut().expect("workspace sized");
         let mut quu_scale = 0.0f64;
@@ -590,28 +615,18 @@ impl<M: Dynamics + ?Sized, C: Cost + ?Sized> Run<'_, M, C> {
                 let u = &ws.us[k * nu..(k + 1) * nu];
                 dynamics_curvature(self.model, (nx, nu), x, u, fx, fu, &sc.vplus, &mut sc.curv);
                 let nz = nx + nu;
-                // Keep the curvature at this knot only if the regularised Q_uu
-                // stays positive definite with it; otherwise this knot keeps
-                // its Gauss-Newton Q (no regularisation inflation).
+                ws.hz[k * nz * nz..(k + 1) * nz * nz].copy_from_slice(&sc.curv.hz);
+                for i in 0..nx {
+                    for j in 0..nx {
+                        sc.qxx[i * nx + j] += sc.curv.hz[i * nz + j];
+                    }
+                }
                 for a in 0..nu {
                     for b in 0..nu {
-                        sc.h[a * nu + b] = sc.quu[a * nu + b] + sc.curv.hz[(nx + a) * nz + nx + b];
+                        sc.quu[a * nu + b] += sc.curv.hz[(nx + a) * nz + nx + b];
                     }
-                    sc.h[a * nu + a] += reg;
-                }
-                if cholesky(&mut sc.h, nu) {
-                    for i in 0..nx {
-                        for j in 0..nx {
-                            sc.qxx[i * nx + j] += sc.curv.hz[i * nz + j];
-                        }
-                    }
-                    for a in 0..nu {
-                        for b in 0..nu {
-                            sc.quu[a * nu + b] += sc.curv.hz[(nx + a) * nz + nx + b];
-                        }
-                        for j in 0..nx {
-                            sc.qux[a * nx + j] += sc.curv.hz[(nx + a) * nz + j];
-                        }
+                    for j in 0..nx {
+                        sc.qux[a * nx + j] += sc.curv.hz[(nx + a) * nz + j];
                     }
                 }
             }
@@ -714,6 +729,13 @@ impl<M: Dynamics + ?Sized, C: Cost + ?Sized> Run<'_, M, C> {
             h += bilinear(&sc.dx, &ws.lxx[k * n2..(k + 1) * n2], nx, nx, &sc.dx)
                 + 2.0 * bilinear(&sc.du, &ws.lux[k * nm..(k + 1) * nm], nu, nx, &sc.dx)
                 + bilinear(&sc.du, &ws.luu[k * nu * nu..(k + 1) * nu * nu], nu, nu, &sc.du);
+            if ws.curvature_used {
+                // The dynamics' curvature term of the full-DDP model.
+                let nz = nx + nu;
+                sc.z[..nx].copy_from_slice(&sc.dx);
+                sc.z[nx..].copy_from_slice(&sc.du);
+                h += bilinear(&sc.z, &ws.hz[k * nz * nz..(k + 1) * nz * nz], nz, nz, &sc.z);
+            }
             sc.dx_next.copy_from_slice(&ws.gaps[k * nx..(k + 1) * nx]);
             gemv_add(&ws.fx[k * n2..(k + 1) * n2], nx, nx, &sc.dx, &mut sc.dx_next);
             gemv_add(&ws.fu[k * nm..(k + 1) * nm], nx, nu, &sc.du, &mut sc.dx_next);

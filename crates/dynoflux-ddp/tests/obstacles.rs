@@ -133,3 +133,26 @@ fn repairs_are_deterministic() {
     assert_eq!(a.states, b.states);
     assert_eq!(a.controls, b.controls);
 }
+
+#[test]
+fn repairs_discontinuous_guesses_among_fifteen_discs() {
+    // The benchmark's repair-sized problem: K = 150, jumps of 0.1 to 0.2 m and
+    // up to 0.3 rad between 10 pieces, 10 static and 5 moving discs.
+    let model = RobotKind::Unicycle1.model();
+    for seed in [2024, 1, 2] {
+        let (field, xs, us, start, goal) = common::repair_problem(seed);
+        let steps = us.len() / 2;
+        let cost =
+            RepairCost::for_model(model.as_ref(), &goal, Some([[-3.0, -3.0], [3.0, 3.0]]), Some(&field)).unwrap();
+        let sol = solve(model.as_ref(), &cost, &start, 0.0, &xs, &us, &SolverOptions::repair()).unwrap();
+        assert_eq!(sol.status, Termination::Converged, "seed {seed}");
+        assert_eq!(sol.max_gap, 0.0);
+        let mut grad = [0.0; 3];
+        for k in 0..=steps {
+            let d = field.signed_distance(&sol.states[k * 3..(k + 1) * 3], k as f64 * 0.1, 1e9, &mut grad);
+            assert!(d >= 0.0, "seed {seed}: collision at node {k}: {d}");
+        }
+        assert!(model.distance(&sol.states[steps * 3..], &goal) < 0.05);
+        eprintln!("repair seed {seed}: {} iterations", sol.iterations);
+    }
+}

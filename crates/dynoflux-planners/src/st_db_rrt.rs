@@ -10,7 +10,8 @@
 //! tree branch), repair it with the DDP on the fixed grid and keep it if the
 //! checker accepts it. The trees alternate every iteration. Goal roots (the
 //! goal state at grid times in the current window, free at that time) are
-//! added at the start and whenever the window grows.
+//! added at the start, whenever the window grows, and after each solution
+//! (then below its arrival time, so that cheaper solutions can be found).
 
 use std::collections::HashSet;
 use std::time::Instant;
@@ -234,6 +235,8 @@ impl Planner for StDbRrt {
             {
                 best_steps = Some((sol.cost / dt).round() as i64);
                 window.tighten(sol.cost);
+                // Goal roots that could improve on the new best arrival time.
+                add_goal_roots(problem, &mut rev, window.lower, sol.cost, n_roots, rng);
                 outcome.trace.push((sol.found_at, sol.cost));
                 outcome.solutions.push(sol);
             }

@@ -263,13 +263,15 @@ impl SpaceTimeTree {
     }
 
     /// Up to `k` nearest nodes to `(q, step)` by the pseudometric among the
-    /// time-consistent ones, nearest first. Looks at `4k + 8` embedding
-    /// candidates; if none is consistent it widens once to 16 times as many.
+    /// time-consistent ones, nearest first. Looks at `2k + 6` embedding
+    /// candidates; if none is consistent it widens once to 4 times as many,
+    /// then gives up (the sample is then unreachable from near nodes; a
+    /// wider search costs more than a new sample, measured on the wait room).
     pub fn nearest_consistent(&mut self, model: &dyn Dynamics, q: &[f64], step: i64, k: usize, out: &mut Vec<u32>) {
         out.clear();
         let mut e = [0.0; 9];
         self.metric.embed(q, step, 0.0, &mut e);
-        let mut n = 4 * k + 8;
+        let mut n = 2 * k + 6;
         for _widen in 0..2 {
             let mut cands = std::mem::take(&mut self.scratch);
             self.kd.nearest(&e, n.min(self.nodes.len()), &mut cands);
@@ -290,7 +292,7 @@ impl SpaceTimeTree {
             if n >= self.nodes.len() {
                 return;
             }
-            n *= 16;
+            n *= 4;
         }
     }
 

@@ -89,7 +89,7 @@ fn forward_tree_edges_are_exact_rollouts() {
                 panic!("{name}: forward node {i} has edge {:?}", node.edge);
             };
             let parent = &fwd.nodes[node.parent.expect("non-root") as usize];
-            let controls = &fwd.controls[start as usize..(start + len) as usize * nu];
+            let controls = &fwd.controls[start as usize..start as usize + len as usize * nu];
             let states = m.rollout(&parent.q[..nx], controls);
             assert_eq!(&states[len as usize * nx..], &node.q[..nx], "{name}: node {i} does not replay exactly");
             assert_eq!(node.step, parent.step + len as i64, "{name}: node {i} time");
@@ -181,5 +181,97 @@ fn same_seed_same_outcome() {
         let sa: Vec<_> = a.solutions.iter().map(|s| (&s.states, &s.controls, s.cost)).collect();
         let sb: Vec<_> = b.solutions.iter().map(|s| (&s.states, &s.controls, s.cost)).collect();
         assert_eq!(sa, sb, "{name}");
+    }
+}
+
+/// Measurements for the report (not a check): `cargo test --release -p
+/// dynoflux-planners --test optimization_free -- --ignored --nocapture`.
+/// `DYNOFLUX_MEASURE` = `planner:scenario:iterations:batch`, comma-separated.
+#[test]
+#[ignore]
+fn measure_on_test_scenarios() {
+    let spec = std::env::var("DYNOFLUX_MEASURE").unwrap_or_else(|_| {
+        "kist:empty:3000:1200,kist:revolving_door:3000:1200,kist:wait_room:6000:300,\
+         st-gbrrt:empty:3000:1200,st-gbrrt:revolving_door:3000:1200,st-gbrrt:wait_room:6000:300"
+            .to_owned()
+    });
+    for item in spec.split(',') {
+        let f: Vec<&str> = item.split(':').collect();
+        let sc = scenario(f[1]);
+        let lib = library(&sc, 300);
+        let mut planner = dynoflux_planners::make_planner(f[0]).unwrap();
+        planner.set_param("batch", f[3].parse().unwrap()).unwrap();
+        let iterations: u64 = f[2].parse().unwrap();
+        let (mut solved, mut t1, mut cost, mut iters) = (0, 0.0, 0.0, 0);
+        for seed in 0..10 {
+            let out = first_solution(planner.as_ref(), &sc, &lib, seed, iterations);
+            assert_checked(&sc, &out);
+            let s = &out.stats;
+            println!(
+                "  {} {} seed {seed}: {:?} it {} fwd {} rev {} cc {} prims {} rollouts {} t {:.3} cost {:?}",
+                f[0], f[1], out.status, s.iterations, s.forward_nodes, s.reverse_nodes, s.collision_checks,
+                s.primitive_applications, s.rollouts, s.search_time, out.first_cost()
+            );
+            if let Some(c) = out.first_cost() {
+                solved += 1;
+                t1 += out.time_to_first().unwrap();
+                cost += c;
+                iters += s.iterations;
+            }
+        }
+        let n = solved.max(1) as f64;
+        println!(
+            "{} {}: sr {}/10, mean t_1 {:.3} s, mean cost {:.2} s, mean iterations {:.0}",
+            f[0], f[1], solved, t1 / n, cost / n, iters as f64 / n
+        );
+    }
+}
+
+/// Measurements for the report (not a check) on empty worlds for all four
+/// robots with the shipped primitive files, up to 20 s per run:
+/// `cargo test --release -p dynoflux-planners --test optimization_free -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn measure_empty_worlds_all_robots() {
+    use dynoflux_dynamics::RobotKind;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../primitives");
+    let cases = [
+        ("unicycle1", "[1.0, 1.0, 0.0]", "[7.0, 4.0, 1.57]"),
+        ("unicycle2", "[1.0, 1.0, 0.0, 0.0, 0.0]", "[7.0, 4.0, 1.57, 0.0, 0.0]"),
+        ("car_with_trailer", "[1.0, 1.0, 0.0, 0.0]", "[7.0, 4.0, 0.0, 0.0]"),
+        ("planar_rotor", "[1.0, 3.0, 0.0, 0.0, 0.0, 0.0]", "[5.0, 3.0, 0.0, 0.0, 0.0, 0.0]"),
+    ];
+    let seeds: u64 = std::env::var("DYNOFLUX_SEEDS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    for (robot, start, goal) in cases {
+        let text = format!(
+            "name = \"measure/{robot}_empty\"\ndescription = \"An empty 8 m x 6 m world.\"\nrobot = \"{robot}\"\nstart = {start}\ngoal = {goal}\n\n[world]\nmin = [0.0, 0.0]\nmax = [8.0, 6.0]\n"
+        );
+        let sc = Scenario::from_toml_str(&text, "measure.toml").unwrap();
+        let kind: RobotKind = robot.parse().unwrap();
+        let lib = MotionLibrary::load(&MotionLibrary::default_path(&root, kind), sc.model(), None).unwrap();
+        for name in ["kist", "st-gbrrt"] {
+            let planner = dynoflux_planners::make_planner(name).unwrap();
+            let (mut solved, mut t1, mut cost) = (0, 0.0, 0.0);
+            for seed in 0..seeds {
+                let problem = Problem { scenario: &sc, model: sc.model(), library: &lib };
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                let t = Termination::time(std::time::Duration::from_secs(20)).or_first_solution();
+                let out = planner.solve(&problem, &t, &mut rng);
+                assert_checked(&sc, &out);
+                let s = &out.stats;
+                println!(
+                    "  {name} {robot} seed {seed}: {:?} it {} fwd {} rev {} cc {} rollouts {} t {:.2} cost {:?}",
+                    out.status, s.iterations, s.forward_nodes, s.reverse_nodes, s.collision_checks, s.rollouts,
+                    s.search_time, out.first_cost()
+                );
+                if let Some(c) = out.first_cost() {
+                    solved += 1;
+                    t1 += out.time_to_first().unwrap();
+                    cost += c;
+                }
+            }
+            let n = solved.max(1) as f64;
+            println!("{name} {robot} empty: sr {solved}/{seeds}, mean t_1 {:.2} s, mean cost {:.2} s", t1 / n, cost / n);
+        }
     }
 }

@@ -69,3 +69,26 @@ fn shipped_time_optimal_sets_regenerate_their_first_draws() {
         }
     }
 }
+
+/// The full check (minutes in debug): every shipped time-optimal set equals a
+/// fresh sequential generation byte for byte. Run with `--ignored`.
+#[test]
+#[ignore = "regenerates every time-optimal set (minutes)"]
+fn shipped_time_optimal_sets_regenerate_byte_identically() {
+    for robot in RobotKind::ALL {
+        let (path, set) = shipped(robot, GeneratorKind::TimeOptimal);
+        let Generator::TimeOptimal(params) = &set.header.generator else {
+            panic!("{}: not time-optimal", path.display())
+        };
+        let model = robot.model();
+        let again = dynoflux_primitives::generator::generate_time_optimal_set(
+            model.as_ref(),
+            params,
+            set.header.seed,
+            set.len(),
+        )
+        .unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert!(again.to_bytes() == bytes, "{} is stale: regenerate with `cargo xtask gen-primitives`", path.display());
+    }
+}
