@@ -143,23 +143,19 @@ pub fn summarize(records: &[RunRecord]) -> Summary {
             configs.push(r.config.clone());
         }
     }
+    let mut groups: HashMap<(&str, &str), Vec<&RunRecord>> = HashMap::new();
+    for r in &kept {
+        groups.entry((&r.scenario, &r.config)).or_default().push(r);
+    }
     let cells = scenarios
         .iter()
-        .map(|s| {
-            configs
-                .iter()
-                .map(|c| {
-                    let group: Vec<&&RunRecord> = kept.iter().filter(|r| r.scenario == *s && r.config == *c).collect();
-                    (!group.is_empty()).then(|| cell(&group))
-                })
-                .collect()
-        })
+        .map(|s| configs.iter().map(|c| groups.get(&(s.as_str(), c.as_str())).map(|g| cell(g))).collect())
         .collect();
     Summary { scenarios, configs, cells }
 }
 
-fn cell(group: &[&&RunRecord]) -> Cell {
-    let solved: Vec<&&&RunRecord> = group.iter().filter(|r| r.solved()).collect();
+fn cell(group: &[&RunRecord]) -> Cell {
+    let solved: Vec<&&RunRecord> = group.iter().filter(|r| r.solved()).collect();
     let t: Vec<f64> = solved.iter().filter_map(|r| r.t_first).collect();
     let c: Vec<f64> = solved.iter().filter_map(|r| r.cost_best).collect();
     let errors = group.iter().filter(|r| r.outcome == crate::record::RunOutcome::Error).count();

@@ -41,7 +41,7 @@
 use std::collections::{BTreeSet, HashSet};
 use std::time::Instant;
 
-use dynoflux_dynamics::random::unit;
+use dynoflux_dynamics::random::{uniform, unit};
 use rand_chacha::ChaCha8Rng;
 
 use crate::expand::{ExpandContext, Policy, expand};
@@ -51,7 +51,7 @@ use crate::planner::{Planner, Problem};
 use crate::repair::checked_solution;
 use crate::rollout::{
     Added, ForwardCheck, GrownTrees, Priority, add_piece, branch_controls, default_rollout_duration, expand_prop,
-    prop_candidates, random_rollout,
+    prop_candidates, random_rollout, Target,
 };
 use crate::sampler::TimeWindow;
 use crate::st_db_rrt::{add_goal_roots, precheck};
@@ -66,6 +66,7 @@ pub const KIST_PARAMS: &[ParamSpec] = &[
     ParamSpec { name: "range_factor", unit: "1", default: 1.7, min: 1.01, max: 10.0, integer: false, doc: "growth factor f of the time upper bound per batch" },
     ParamSpec { name: "max_tries", unit: "primitives", default: 16.0, min: 1.0, max: 1e5, integer: true, doc: "primitives tried per node in one expansion" },
     ParamSpec { name: "goal_roots", unit: "roots", default: 4.0, min: 1.0, max: 1e3, integer: true, doc: "goal roots added per window (at start and per growth)" },
+    ParamSpec { name: "goal_bias", unit: "1", default: 0.1, min: 0.0, max: 1.0, integer: false, doc: "probability that an expansion targets the other tree's root (goal region / start) instead of the sample" },
     ParamSpec { name: "p_rollout", unit: "1", default: 0.1, min: 0.0, max: 1.0, integer: false, doc: "probability that a forward expansion is a random action rollout" },
     ParamSpec { name: "rollout_t_max", unit: "s", default: 0.0, min: 0.0, max: 100.0, integer: false, doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)" },
     ParamSpec { name: "queue_size", unit: "states", default: 500.0, min: 1.0, max: 1e6, integer: true, doc: "bound |Q| on the completion's open list" },
@@ -222,6 +223,7 @@ impl Kist {
         let (delta, lambda) = (p.get("delta"), p.get("lambda"));
         let max_tries = p.get("max_tries") as usize;
         let p_rollout = p.get("p_rollout");
+        let goal_bias = p.get("goal_bias");
         let t_max = match p.get("rollout_t_max") {
             t if t > 0.0 => t,
             _ => default_rollout_duration(problem.model),
@@ -252,6 +254,10 @@ impl Kist {
         let mut best_steps: Option<i64> = None;
         let mut tried: HashSet<(u32, u32)> = HashSet::new();
         let mut iterations = 0u64;
+        let mut dbg = [0u64; 6];
+        let mut best_d = f64::INFINITY;
+        let mut min_gap = f64::INFINITY;
+        let mut n_near = 0u64;
         while !termination.should_stop(started, iterations, outcome.solutions.len()) {
             iterations += 1;
             let before = window.upper;
@@ -272,15 +278,26 @@ impl Kist {
             // The connected pair, if this iteration's new node has one.
             let mut pair = None;
             let mut goal_node = None;
+            let biased = unit(rng) < goal_bias;
             if iterations % 2 == 1 {
-                let added: Option<Added> = if unit(rng) < p_rollout {
-                    let mut near = Vec::new();
-                    fwd.nearest_consistent(model, &sample.q, step, 1, &mut near);
-                    near.first().and_then(|&v| random_rollout(&mut fwd, &check, v, t_max, delta, rng, &mut stats))
+                let target = if biased {
+                    let t = uniform(rng, window.lower, window.upper);
+                    Target::Goal { q: problem.goal(), step: (t / dt).round() as i64 }
                 } else {
-                    expand_prop(&mut fwd, &check, problem.library, &sample.q, step, delta, max_tries, &mut stats)
+                    Target::State { q: &sample.q, step }
+                };
+                let added: Option<Added> = if unit(rng) < p_rollout {
+                    let (tq, ts) = target.anchor();
+                    let mut near = Vec::new();
+                    fwd.nearest_consistent(model, tq, ts, 1, &mut near);
+                    near.first().and_then(|&v| {
+                        random_rollout(&mut fwd, &check, v, &target, 1, t_max, delta, rng, &mut stats)
+                    })
+                } else {
+                    expand_prop(&mut fwd, &check, problem.library, &target, delta, max_tries, &mut stats)
                 };
                 let Some(added) = added else { continue };
+                best_d = best_d.min(model.distance(fwd.q(added.node), problem.goal()));
                 if added.goal {
                     goal_node = Some(branch_controls(&fwd, nu, added.node));
                 } else {
@@ -288,6 +305,8 @@ impl Kist {
                     let (q, s) = (fwd.q(f).to_vec(), fwd.nodes[f as usize].step);
                     let mut near = Vec::new();
                     rev.nearest_consistent(model, &q, s, CONNECT_NEIGHBOURS, &mut near);
+                    for &r in &near { min_gap = min_gap.min(model.distance(rev.q(r), &q)); }
+                    n_near += near.len() as u64;
                     pair = near.into_iter().find(|&r| model.distance(rev.q(r), &q) <= delta).map(|r| (f, r));
                 }
             } else {
@@ -305,7 +324,8 @@ impl Kist {
                     goal: problem.goal(),
                     best_steps,
                 };
-                let Some(r) = expand(&mut rev, &ctx, &sample.q, step, Policy::Best, rng, &mut stats) else {
+                let (tq, ts) = if biased { (problem.start(), 0) } else { (&sample.q[..], step) };
+                let Some(r) = expand(&mut rev, &ctx, tq, ts, Policy::Best, rng, &mut stats) else {
                     continue;
                 };
                 let (q, s) = (rev.q(r).to_vec(), rev.nodes[r as usize].step);
@@ -320,7 +340,9 @@ impl Kist {
                     if best_steps.is_some_and(|b| rev.nodes[root as usize].step >= b) || !tried.insert((f, r)) {
                         continue;
                     }
+                    dbg[0] += 1;
                     let Some((local, g)) = completion.run(&fwd, f, &rev, r, &check, &mut stats) else { continue };
+                    dbg[1] += 1;
                     branch_controls(&fwd, nu, f).and_then(|mut c| {
                         c.extend(branch_controls(&local, nu, g)?);
                         Some(c)
@@ -340,6 +362,7 @@ impl Kist {
                 }
             }
         }
+        eprintln!("DBG kist completions {} ok {} best_d {best_d:.3} min_gap {min_gap:.3} n_near {n_near}", dbg[0], dbg[1]);
         stats.iterations = iterations;
         stats.forward_nodes = fwd.len() as u64;
         stats.reverse_nodes = rev.len() as u64;

@@ -196,3 +196,50 @@ pub fn repair(
     stats.ddp_iterations += sol.iterations as u64;
     checked_solution(scenario, model, &sol.controls, started.elapsed().as_secs_f64(), stats)
 }
+
+/// Time-scaling of a checked solution: resamples its states onto a grid of
+/// `floor(f * K)` steps (the same path, traversed faster), repairs that guess
+/// with the DDP and keeps it if the checker accepts it. Tries `f = 0.9` and
+/// continues from each success (at most `max_rounds` repairs), stopping at
+/// the first failure. Returns the improved solutions, cheapest last.
+///
+/// This is a cheap stand-in for the free-time trajectory optimisation of
+/// planners.md section 5: the DDP's grid stays fixed within a solve, only
+/// the number of steps changes between solves.
+pub fn shorten(
+    scenario: &Scenario,
+    model: &dyn Dynamics,
+    solution: &Solution,
+    max_iter: usize,
+    max_rounds: usize,
+    started: Instant,
+    stats: &mut Stats,
+) -> Vec<Solution> {
+    let (nx, nu) = (model.nx(), model.nu());
+    let mut out: Vec<Solution> = Vec::new();
+    for _ in 0..max_rounds {
+        let current = out.last().unwrap_or(solution);
+        let k = current.controls.len() / nu;
+        let k_new = (0.9 * k as f64).floor() as usize;
+        if k_new < 2 || k_new >= k {
+            break;
+        }
+        let mut guess = Guess::default();
+        let mut buf = vec![0.0; nx];
+        for j in 0..=k_new {
+            let s = j as f64 * k as f64 / k_new as f64;
+            let i = (s.floor() as usize).min(k - 1);
+            let frac = s - i as f64;
+            model.interpolate(&current.states[i * nx..(i + 1) * nx], &current.states[(i + 1) * nx..(i + 2) * nx], frac, &mut buf);
+            guess.states.extend_from_slice(&buf);
+            if j < k_new {
+                guess.controls.extend_from_slice(&current.controls[i * nu..(i + 1) * nu]);
+            }
+        }
+        match repair(scenario, model, &guess, max_iter, started, stats) {
+            Some(s) if s.cost < current.cost - 1e-9 => out.push(s),
+            _ => break,
+        }
+    }
+    out
+}

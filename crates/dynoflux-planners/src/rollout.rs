@@ -188,25 +188,40 @@ pub fn add_piece(
     }
 }
 
-/// A random action rollout from `node`, cut at its last valid state.
-/// Counts `stats.rollouts`.
+/// A random action rollout from `node`, cut at its last valid state. With
+/// `candidates > 1`, that many random actions are drawn and tried in the
+/// order of their distance to `target` (the first valid, non-duplicate one
+/// is added): "a random action towards a sample". Counts `stats.rollouts`
+/// (one per action drawn).
 #[allow(clippy::too_many_arguments)]
 pub fn random_rollout(
     tree: &mut SpaceTimeTree,
     check: &ForwardCheck<'_>,
     node: u32,
+    target: &Target<'_>,
+    candidates: usize,
     t_max: f64,
     delta: f64,
     rng: &mut ChaCha8Rng,
     stats: &mut Stats,
 ) -> Option<Added> {
     let model = check.model;
-    stats.rollouts += 1;
-    let controls = random_action(model, t_max, rng);
     let q = tree.q(node).to_vec();
-    let states = model.rollout(&q, &controls);
-    let checked = check.check(&states, tree.nodes[node as usize].step, stats);
-    add_piece(tree, model, node, &controls, &states, checked, delta)
+    let step = tree.nodes[node as usize].step;
+    let mut drawn: Vec<(f64, usize, Vec<f64>, Vec<f64>)> = (0..candidates.max(1))
+        .map(|c| {
+            let controls = random_action(model, t_max, rng);
+            let states = model.rollout(&q, &controls);
+            let score = if candidates > 1 { target.score(tree, model, &states, step) } else { 0.0 };
+            (score, c, controls, states)
+        })
+        .collect();
+    stats.rollouts += drawn.len() as u64;
+    drawn.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    drawn.into_iter().find_map(|(_, _, controls, states)| {
+        let checked = check.check(&states, step, stats);
+        add_piece(tree, model, node, &controls, &states, checked, delta)
+    })
 }
 
 /// The applicable primitives at `q` (forward lookup within `delta`), each
@@ -217,19 +232,60 @@ pub fn prop_candidates(model: &dyn Dynamics, library: &MotionLibrary<'_>, q: &[f
     applicable.into_iter().map(|i| (i, model.rollout(q, library.set.primitives[i as usize].controls()))).collect()
 }
 
+/// What PROP steers towards.
+#[derive(Clone, Copy, Debug)]
+pub enum Target<'a> {
+    /// A space-time state `(q, step)`: candidates are ranked by the
+    /// pseudometric distance of their end state to it.
+    State {
+        /// The state.
+        q: &'a [f64],
+        /// Its time in steps of `dt`.
+        step: i64,
+    },
+    /// The goal region, arriving at any time: candidates are ranked by the
+    /// smallest `d_Q` of any of their states to the goal. `step` (a goal
+    /// root's time) only chooses the neighbours of an Expand.
+    Goal {
+        /// The goal state.
+        q: &'a [f64],
+        /// A goal arrival time in steps of `dt`.
+        step: i64,
+    },
+}
+
+impl Target<'_> {
+    /// The target's state and step (for nearest neighbours).
+    pub fn anchor(&self) -> (&[f64], i64) {
+        match *self {
+            Target::State { q, step } | Target::Goal { q, step } => (q, step),
+        }
+    }
+
+    /// How far a rolled-out piece (`states`, the first at `first_step`) ends from the target.
+    fn score(&self, tree: &SpaceTimeTree, model: &dyn Dynamics, states: &[f64], first_step: i64) -> f64 {
+        let nx = model.nx();
+        match *self {
+            Target::State { q, step } => {
+                let n = states.len() / nx - 1;
+                tree.metric().distance(model, &states[n * nx..], first_step + n as i64, q, step)
+            }
+            Target::Goal { q, .. } => states.chunks(nx).map(|x| model.distance(x, q)).fold(f64::INFINITY, f64::min),
+        }
+    }
+}
+
 /// PROP from one node: the applicable primitives' controls are rolled out
-/// from `node`, ordered by the pseudometric distance of their end state to
-/// the target `(target, target_step)`, and the first (of at most
-/// `max_tries`) whose whole rollout is valid (or that enters the goal region
-/// on the way) and is no duplicate is added.
+/// from `node`, ranked by their distance to `target`, and the first (of at
+/// most `max_tries`) whose whole rollout is valid (or that enters the goal
+/// region on the way) and is no duplicate is added.
 #[allow(clippy::too_many_arguments)]
 pub fn prop_from(
     tree: &mut SpaceTimeTree,
     check: &ForwardCheck<'_>,
     library: &MotionLibrary<'_>,
     node: u32,
-    target: &[f64],
-    target_step: i64,
+    target: &Target<'_>,
     delta: f64,
     max_tries: usize,
     stats: &mut Stats,
@@ -240,11 +296,7 @@ pub fn prop_from(
     let step = tree.nodes[node as usize].step;
     let mut scored: Vec<(f64, u32, Vec<f64>)> = prop_candidates(model, library, &q, delta)
         .into_iter()
-        .map(|(i, states)| {
-            let n = states.len() / nx - 1;
-            let d = tree.metric().distance(model, &states[n * nx..], step + n as i64, target, target_step);
-            (d, i, states)
-        })
+        .map(|(i, states)| (target.score(tree, model, &states, step), i, states))
         .collect();
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     for (_, i, states) in scored.into_iter().take(max_tries) {
@@ -263,25 +315,23 @@ pub fn prop_from(
 }
 
 /// Expand(T, target) with PROP on a feasible tree: the
-/// `ceil(log(|T| + 1))` nearest time-consistent nodes try [`prop_from`] in
-/// turn; the first added node is returned.
+/// `ceil(log(|T| + 1))` nearest time-consistent nodes to the target's anchor
+/// try [`prop_from`] in turn; the first added node is returned.
 #[allow(clippy::too_many_arguments)]
 pub fn expand_prop(
     tree: &mut SpaceTimeTree,
     check: &ForwardCheck<'_>,
     library: &MotionLibrary<'_>,
-    target: &[f64],
-    target_step: i64,
+    target: &Target<'_>,
     delta: f64,
     max_tries: usize,
     stats: &mut Stats,
 ) -> Option<Added> {
     let k = expand_k(tree.len());
+    let (q, step) = target.anchor();
     let mut neighbours = Vec::new();
-    tree.nearest_consistent(check.model, target, target_step, k, &mut neighbours);
-    neighbours
-        .into_iter()
-        .find_map(|nb| prop_from(tree, check, library, nb, target, target_step, delta, max_tries, stats))
+    tree.nearest_consistent(check.model, q, step, k, &mut neighbours);
+    neighbours.into_iter().find_map(|nb| prop_from(tree, check, library, nb, target, delta, max_tries, stats))
 }
 
 /// The controls from the root to `node` (flat), or `None` if an edge on the

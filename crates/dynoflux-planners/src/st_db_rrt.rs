@@ -8,7 +8,9 @@
 //! towards it with BEST; if the other tree then has a time-consistent node
 //! within `delta` of it, assemble the path (start tree branch, the gap, goal
 //! tree branch), repair it with the DDP on the fixed grid and keep it if the
-//! checker accepts it. The trees alternate every iteration. Goal roots (the
+//! checker accepts it; unless the run stops at the first solution, the new
+//! solution is then time-scaled (`repair::shorten`: the same path on a 10 %
+//! shorter grid, repaired and checked, repeated while it succeeds). The trees alternate every iteration. Goal roots (the
 //! goal state at grid times in the current window, free at that time) are
 //! added at the start, whenever the window grows, and after each solution
 //! (then below its arrival time, so that cheaper solutions can be found).
@@ -23,7 +25,7 @@ use crate::expand::{ExpandContext, Policy, connect, expand};
 use crate::outcome::{Outcome, Stats, Status};
 use crate::params::{ParamError, ParamSpec, ParamValues};
 use crate::planner::{Planner, Problem};
-use crate::repair::{assemble, repair};
+use crate::repair::{assemble, repair, shorten};
 use crate::sampler::TimeWindow;
 use crate::termination::Termination;
 use crate::tree::{Edge, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
@@ -101,6 +103,15 @@ pub const ST_DB_RRT_PARAMS: &[ParamSpec] = &[
         max: 1000.0,
         integer: true,
         doc: "DDP iterations per repair",
+    },
+    ParamSpec {
+        name: "shorten_rounds",
+        unit: "repairs",
+        default: 20.0,
+        min: 0.0,
+        max: 100.0,
+        integer: true,
+        doc: "time-scaling repairs (10 % shorter each) after a new solution",
     },
 ];
 
@@ -229,16 +240,23 @@ impl Planner for StDbRrt {
                 continue;
             }
             let guess = assemble(model, problem.library, &fwd, fi, &rev, ri);
-            if let Some(sol) =
-                repair(problem.scenario, model, &guess, p.get("ddp_max_iter") as usize, started, &mut stats)
+            let max_iter = p.get("ddp_max_iter") as usize;
+            if let Some(sol) = repair(problem.scenario, model, &guess, max_iter, started, &mut stats)
                 && best_steps.is_none_or(|bs| ((sol.cost / dt).round() as i64) < bs)
             {
-                best_steps = Some((sol.cost / dt).round() as i64);
-                window.tighten(sol.cost);
-                // Goal roots that could improve on the new best arrival time.
-                add_goal_roots(problem, &mut rev, window.lower, sol.cost, n_roots, rng);
-                outcome.trace.push((sol.found_at, sol.cost));
-                outcome.solutions.push(sol);
+                let mut found = vec![sol];
+                if !termination.stops_at_first_solution() {
+                    let rounds = p.get("shorten_rounds") as usize;
+                    found.extend(shorten(problem.scenario, model, &found[0], max_iter, rounds, started, &mut stats));
+                }
+                for sol in found {
+                    best_steps = Some((sol.cost / dt).round() as i64);
+                    window.tighten(sol.cost);
+                    // Goal roots that could improve on the new best arrival time.
+                    add_goal_roots(problem, &mut rev, window.lower, sol.cost, n_roots, rng);
+                    outcome.trace.push((sol.found_at, sol.cost));
+                    outcome.solutions.push(sol);
+                }
             }
         }
         stats.iterations = iterations;

@@ -40,6 +40,7 @@ use crate::planner::{Planner, Problem};
 use crate::repair::checked_solution;
 use crate::rollout::{
     Added, ForwardCheck, GrownTrees, Priority, branch_controls, default_rollout_duration, prop_from, random_rollout,
+    Target,
 };
 use crate::sampler::TimeWindow;
 use crate::st_db_rrt::{add_goal_roots, precheck};
@@ -56,6 +57,7 @@ pub const ST_GBRRT_PARAMS: &[ParamSpec] = &[
     ParamSpec { name: "goal_roots", unit: "roots", default: 4.0, min: 1.0, max: 1e3, integer: true, doc: "goal roots added per window (at start and per growth)" },
     ParamSpec { name: "r_max", unit: "model distance", default: 0.3, min: 0.01, max: 10.0, integer: false, doc: "a forward node takes its heuristic from reverse nodes within this d_Q" },
     ParamSpec { name: "p_explore", unit: "1", default: 0.3, min: 0.0, max: 1.0, integer: false, doc: "probability of a random action rollout although a node could be exploited" },
+    ParamSpec { name: "explore_candidates", unit: "actions", default: 4.0, min: 1.0, max: 1e4, integer: true, doc: "random actions drawn per exploration; the one ending nearest the sample is tried first" },
     ParamSpec { name: "heuristic_weight", unit: "1", default: 1.0, min: 0.0, max: 100.0, integer: false, doc: "weight w of the cost-to-goal in f = t + w h" },
     ParamSpec { name: "rollout_t_max", unit: "s", default: 0.0, min: 0.0, max: 100.0, integer: false, doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)" },
 ];
@@ -170,6 +172,7 @@ impl StGbrrt {
         let (delta, lambda) = (p.get("delta"), p.get("lambda"));
         let max_tries = p.get("max_tries") as usize;
         let p_explore = p.get("p_explore");
+        let explore_candidates = p.get("explore_candidates") as usize;
         let t_max = match p.get("rollout_t_max") {
             t if t > 0.0 => t,
             _ => default_rollout_duration(problem.model),
@@ -195,6 +198,8 @@ impl StGbrrt {
         let mut outcome = Outcome::empty(Status::NoSolution, Stats::default());
         let mut best_steps: Option<i64> = None;
         let mut iterations = 0u64;
+        let mut dbg = [0u64; 6];
+        let mut best_d = f64::INFINITY;
         while !termination.should_stop(started, iterations, outcome.solutions.len()) {
             iterations += 1;
             let before = window.upper;
@@ -237,17 +242,30 @@ impl StGbrrt {
             let added: Option<Added> = if explore {
                 let mut near = Vec::new();
                 fwd.nearest_consistent(model, &sample.q, step, 1, &mut near);
-                near.first().and_then(|&v| random_rollout(&mut fwd, &check, v, t_max, delta, rng, &mut stats))
+                let target = Target::State { q: &sample.q, step };
+                near.first().and_then(|&v| {
+                    random_rollout(&mut fwd, &check, v, &target, explore_candidates, t_max, delta, rng, &mut stats)
+                })
             } else {
+                dbg[0] += 1;
                 guidance.pop().and_then(|(v, u)| {
                     let target = rev.nodes[u as usize].parent.unwrap_or(u);
                     let (tq, ts) = (rev.q(target).to_vec(), rev.nodes[target as usize].step);
-                    prop_from(&mut fwd, &check, problem.library, v, &tq, ts, delta, max_tries, &mut stats)
+                    // The last step down the reverse tree aims at the goal region, at any time.
+                    let target = match rev.nodes[target as usize].parent {
+                        None => Target::Goal { q: problem.goal(), step: ts },
+                        Some(_) => Target::State { q: &tq, step: ts },
+                    };
+                    prop_from(&mut fwd, &check, problem.library, v, &target, delta, max_tries, &mut stats)
                 })
             };
             let Some(added) = added else { continue };
+            if !explore { dbg[1] += 1; }
+            best_d = best_d.min(model.distance(fwd.q(added.node), problem.goal()));
             if !added.goal {
+                let had = guidance.open.len();
                 guidance.forward_added(problem, &fwd, &mut rev, added.node);
+                if guidance.open.len() > had { dbg[if explore {3} else {2}] += 1; }
                 continue;
             }
             let Some(controls) = branch_controls(&fwd, nu, added.node) else { continue };
@@ -262,6 +280,7 @@ impl StGbrrt {
                 }
             }
         }
+        eprintln!("DBG gbrrt exploit {} ok {} chained {} explore-hooked {} best_d {best_d:.3}", dbg[0], dbg[1], dbg[2], dbg[3]);
         stats.iterations = iterations;
         stats.forward_nodes = fwd.len() as u64;
         stats.reverse_nodes = rev.len() as u64;

@@ -104,3 +104,23 @@ fn same_seed_same_outcome() {
         assert_eq!(sa, sb, "{name}");
     }
 }
+
+#[test]
+fn anytime_solutions_get_cheaper_and_all_pass_the_checker() {
+    let sc = scenario("empty");
+    let lib = library(&sc, 300);
+    let planner = make_planner("st-db-rrt").unwrap();
+    let problem = Problem { scenario: &sc, model: sc.model(), library: &lib };
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let out = planner.solve(&problem, &Termination::iterations(3000), &mut rng);
+    assert_eq!(out.status, Status::Solved);
+    assert_checked(&sc, &out);
+    assert!(out.solutions.len() >= 2, "time-scaling should improve the first solution");
+    for w in out.solutions.windows(2) {
+        assert!(w[1].cost < w[0].cost, "costs must decrease: {} then {}", w[0].cost, w[1].cost);
+    }
+    assert_eq!(out.trace.len(), out.solutions.len());
+    // No solution beats the lower-bound time to the edge of the goal region
+    // (tolerance 0.3 in d_Q is at most 0.6 s of driving at 0.5 m/s).
+    assert!(out.best_cost().unwrap() >= sc.model().lower_bound_time(sc.start(), sc.goal()) - 0.6);
+}
