@@ -67,6 +67,7 @@ pub const KIST_PARAMS: &[ParamSpec] = &[
     ParamSpec { name: "max_tries", unit: "primitives", default: 16.0, min: 1.0, max: 1e5, integer: true, doc: "primitives tried per node in one expansion" },
     ParamSpec { name: "goal_roots", unit: "roots", default: 4.0, min: 1.0, max: 1e3, integer: true, doc: "goal roots added per window (at start and per growth)" },
     ParamSpec { name: "goal_bias", unit: "1", default: 0.1, min: 0.0, max: 1.0, integer: false, doc: "probability that an expansion targets the other tree's root (goal region / start) instead of the sample" },
+    ParamSpec { name: "p_other", unit: "1", default: 0.3, min: 0.0, max: 1.0, integer: false, doc: "probability that an expansion targets the other tree's newest node instead of the sample" },
     ParamSpec { name: "p_rollout", unit: "1", default: 0.1, min: 0.0, max: 1.0, integer: false, doc: "probability that a forward expansion is a random action rollout" },
     ParamSpec { name: "rollout_t_max", unit: "s", default: 0.0, min: 0.0, max: 100.0, integer: false, doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)" },
     ParamSpec { name: "queue_size", unit: "states", default: 500.0, min: 1.0, max: 1e6, integer: true, doc: "bound |Q| on the completion's open list" },
@@ -110,13 +111,17 @@ struct Completion<'a> {
 }
 
 impl Completion<'_> {
-    /// The first waypoint at or after `j` that `q` has not come within `delta` of.
-    fn advance(&self, guide: &[Waypoint], mut j: usize, q: &[f64]) -> usize {
+    /// The waypoint at or after `j` nearest to `q` in `d_Q` (the later one on ties).
+    fn advance(&self, guide: &[Waypoint], j: usize, q: &[f64]) -> usize {
         let model = self.problem.model;
-        while j + 1 < guide.len() && model.distance(q, &guide[j].q) <= self.delta {
-            j += 1;
+        let mut best = (f64::INFINITY, j);
+        for (i, w) in guide.iter().enumerate().skip(j) {
+            let d = model.distance(q, &w.q);
+            if d <= best.0 {
+                best = (d, i);
+            }
         }
-        j
+        best.1
     }
 
     /// The priority of a state at `(q, step)` targeting waypoint `j`, for a
@@ -160,8 +165,13 @@ impl Completion<'_> {
         let mut target = vec![j0];
         let mut open = BTreeSet::new();
         open.insert((Priority(self.priority(&guide, j0, fwd.q(f), step0, step0)), 0u32));
+        let mut maxj = j0;
+        let mut pops = 0;
+        let mut bestd = f64::INFINITY;
+        let mut fails = 0;
         for _ in 0..self.expansions {
             let Some((_, s)) = open.pop_first() else { break };
+            pops += 1;
             let q = local.q(s).to_vec();
             let (step, j) = (local.nodes[s as usize].step, target[s as usize]);
             let mut children: Vec<(f64, u32, usize, Vec<f64>)> =
@@ -180,8 +190,11 @@ impl Completion<'_> {
                 stats.primitive_applications += 1;
                 let checked = check.check(&states, step, stats);
                 if checked.steps < states.len() / nx - 1 && !checked.goal {
+                    fails += 1;
                     continue;
                 }
+                maxj = maxj.max(jc);
+                bestd = bestd.min(model.distance(&states[states.len() - nx..], self.problem.goal()));
                 let controls = self.problem.library.set.primitives[i as usize].controls();
                 let Some(added) = add_piece(&mut local, model, s, controls, &states, checked, self.delta) else {
                     continue;
@@ -200,6 +213,7 @@ impl Completion<'_> {
                 }
             }
         }
+        eprintln!("DBG completion guide {} j0 {j0} maxj {maxj} pops {pops} open {} local {} fails {fails} bestd {bestd:.3} t_f {} t_root {}", guide.len(), open.len(), local.len(), step0, guide.last().unwrap().step);
         None
     }
 }
@@ -224,6 +238,7 @@ impl Kist {
         let max_tries = p.get("max_tries") as usize;
         let p_rollout = p.get("p_rollout");
         let goal_bias = p.get("goal_bias");
+        let p_other = p.get("p_other");
         let t_max = match p.get("rollout_t_max") {
             t if t > 0.0 => t,
             _ => default_rollout_duration(problem.model),
@@ -253,6 +268,7 @@ impl Kist {
         let mut outcome = Outcome::empty(Status::NoSolution, Stats::default());
         let mut best_steps: Option<i64> = None;
         let mut tried: HashSet<(u32, u32)> = HashSet::new();
+        let (mut last_forward, mut last_reverse) = (None, None);
         let mut iterations = 0u64;
         let mut dbg = [0u64; 6];
         let mut best_d = f64::INFINITY;
@@ -278,11 +294,16 @@ impl Kist {
             // The connected pair, if this iteration's new node has one.
             let mut pair = None;
             let mut goal_node = None;
-            let biased = unit(rng) < goal_bias;
+            let choice = unit(rng);
+            let biased = choice < goal_bias;
+            let towards_other = !biased && choice < goal_bias + p_other;
             if iterations % 2 == 1 {
+                let other = last_reverse.filter(|_| towards_other).map(|r| (rev.q(r).to_vec(), rev.nodes[r as usize].step));
                 let target = if biased {
                     let t = uniform(rng, window.lower, window.upper);
                     Target::Goal { q: problem.goal(), step: (t / dt).round() as i64 }
+                } else if let Some((q, s)) = &other {
+                    Target::State { q, step: *s }
                 } else {
                     Target::State { q: &sample.q, step }
                 };
@@ -297,6 +318,7 @@ impl Kist {
                     expand_prop(&mut fwd, &check, problem.library, &target, delta, max_tries, &mut stats)
                 };
                 let Some(added) = added else { continue };
+                last_forward = Some(added.node);
                 best_d = best_d.min(model.distance(fwd.q(added.node), problem.goal()));
                 if added.goal {
                     goal_node = Some(branch_controls(&fwd, nu, added.node));
@@ -324,10 +346,16 @@ impl Kist {
                     goal: problem.goal(),
                     best_steps,
                 };
-                let (tq, ts) = if biased { (problem.start(), 0) } else { (&sample.q[..], step) };
+                let other = last_forward.filter(|_| towards_other).map(|f| (fwd.q(f).to_vec(), fwd.nodes[f as usize].step));
+                let (tq, ts) = match &other {
+                    _ if biased => (problem.start(), 0),
+                    Some((q, s)) => (&q[..], *s),
+                    None => (&sample.q[..], step),
+                };
                 let Some(r) = expand(&mut rev, &ctx, tq, ts, Policy::Best, rng, &mut stats) else {
                     continue;
                 };
+                last_reverse = Some(r);
                 let (q, s) = (rev.q(r).to_vec(), rev.nodes[r as usize].step);
                 let mut near = Vec::new();
                 fwd.nearest_consistent(model, &q, s, CONNECT_NEIGHBOURS, &mut near);

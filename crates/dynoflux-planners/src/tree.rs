@@ -7,7 +7,11 @@
 //! scaled by its `d_Q` weight, each angle as `(w cos, w sin)`, all times
 //! `(1 - lambda)`, and the time as `lambda * t`. The candidates are then ranked
 //! by the exact pseudometric `(1 - lambda) d_Q + lambda |dt|` and filtered for
-//! time consistency. A tiny deterministic tie-breaker (`id * 1e-12`) on every
+//! time consistency. Time consistency uses the model's Dynobench lower-bound
+//! time; for the planar rotor that is a heuristic rather than a true bound
+//! (its divisors are below the accelerations the dynamics reach, see the
+//! dynamics tests), so a few reachable pairs are treated as unreachable: we
+//! keep Dynobench's definition. A tiny deterministic tie-breaker (`id * 1e-12`) on every
 //! coordinate keeps kiddo's buckets splittable when many nodes share a value
 //! (grid times, zero velocities).
 
