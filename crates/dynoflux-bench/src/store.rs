@@ -190,9 +190,16 @@ pub struct MergeReport {
 /// Records are ordered by experiment (in order of first appearance), then by
 /// matrix index. Trajectory paths are rewritten to stay valid relative to
 /// `output`'s folder (absolute when that is not possible). Partial last
-/// lines of inputs are skipped with a note; inputs are not modified.
+/// lines of inputs are skipped with a note; inputs are not modified. The
+/// output's lock is held while merging (an experiment running into it makes
+/// the merge fail with [`BenchError::Locked`]).
 pub fn merge(inputs: &[PathBuf], output: &Path) -> Result<MergeReport, BenchError> {
     let out_dir = parent_dir(output);
+    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| BenchError::io(dir, "cannot create folder", e))?;
+    }
+    // Never replace a records file that an experiment is appending to.
+    let _lock = RecordsLock::acquire(output)?;
     let mut report = MergeReport::default();
     let mut merged: Vec<RunRecord> = Vec::new();
     let mut slot: HashMap<(String, String), usize> = HashMap::new();
@@ -230,9 +237,6 @@ pub fn merge(inputs: &[PathBuf], output: &Path) -> Result<MergeReport, BenchErro
         }
     }
     merged.sort_by_key(|r| (experiments.iter().position(|e| *e == r.experiment), r.index));
-    if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| BenchError::io(dir, "cannot create folder", e))?;
-    }
     write_records_atomically(output, &merged)?;
     report.written = merged.len();
     Ok(report)

@@ -164,7 +164,10 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
     if let Some(o) = unsolved {
         return RunResult { outcome: o, ..base };
     }
-    let (first, best) = (within[0], within[within.len() - 1]);
+    // The planners report solutions cheapest last; take the cheapest anyway,
+    // so that a record's best cost never exceeds its first.
+    let first = within[0];
+    let best = within.iter().copied().fold(first, |b, s| if s.cost < b.cost { s } else { b });
     let to_trajectory = |s: &Solution| trajectory_of(&scenario, s, plan);
     for (which, s) in [("first", first), ("best", best)] {
         let report = dynoflux_scenario::check(&scenario, &to_trajectory(s));

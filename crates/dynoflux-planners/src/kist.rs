@@ -2,15 +2,23 @@
 //! ST-RRT* sampling, a feasible forward tree grown with PROP and random
 //! action rollouts, a reverse tree of delta-discontinuity-bounded primitives
 //! (BEST), and a greedy completion from an approximate tree connection. No
-//! trajectory optimisation.
+//! trajectory optimisation: every solution is a replay of forward rollouts.
 //!
 //! One iteration: draw a conditional space-time sample (goal roots are added
-//! at the start and whenever the window grows) and grow one tree towards it,
-//! the trees alternating as in ST-Db-RRT:
-//! - forward: with probability `p_rollout` (default 0.1, our choice) a random
-//!   action rollout from the nearest time-consistent node, otherwise Expand
-//!   with PROP (the `ceil(log(|T| + 1))` nearest nodes try their best
-//!   primitives rolled out feasibly from the node);
+//! at the start and whenever the window grows) and grow one tree, the trees
+//! alternating as in ST-Db-RRT. The expansion target is the sample, or with
+//! probability `goal_bias` (0.1) the other tree's root (the goal region at a
+//! random time of the window for the forward tree, the start at `t = 0` for
+//! the reverse tree; Db-RRT's goal bias), or with probability `p_other` (0.3)
+//! the other tree's newest node (one Expand towards it, never a repeated
+//! Connect: the bias makes the trees meet within `delta` in 5-6 dimensions;
+//! without it KIST solved the rotor's empty world with 3 of 6 seeds instead
+//! of 6 of 6 in 10 s). Our choices where the paper is silent.
+//! - forward: with probability `p_rollout` (0.1, our choice) a random action
+//!   rollout from the nearest time-consistent node, otherwise Expand with PROP
+//!   (the `ceil(log(|T| + 1))` nearest nodes try their best primitives rolled
+//!   out from the node itself; pieces that pass through the goal region rank
+//!   first);
 //! - reverse: Expand with BEST.
 //!
 //! No connection is attempted: the trees count as connected when a new node
@@ -18,21 +26,24 @@
 //! connected pair `(forward node, reverse node)` starts the completion once:
 //! a greedy weighted-A* search over feasible PROP pieces from the forward
 //! node, guided by the reverse branch from the connection to its goal root
-//! (the waypoints). A search state targets the first waypoint it has not yet
-//! come within `delta` of; its priority is
-//! `g + w * (max(t_lb(q, waypoint), t_waypoint - t) + c2g(waypoint))`, with
+//! (the waypoints). A search state's waypoint is the nearest (`d_Q`) at or
+//! after its parent's; its priority is
+//! `g + w * (reach + c2g(waypoint))` with
+//! `reach = max(pace * d_Q(q, waypoint), t_lb(q, waypoint), t_waypoint - t)`,
 //! `g` the time since the connection, `c2g` the reverse branch's remaining
-//! time and `w` = `heuristic_weight`. With `w > 1` a state that is ahead of
-//! the reverse branch's schedule ranks better after waiting, so the search
-//! follows the branch's timing (which dodged the moving obstacles). The open
-//! list holds at most `queue_size` states (|Q| = 500, the paper's value;
-//! the worst are dropped); each expansion checks at most `max_tries` of the
-//! children ordered by priority and keeps `completion_branching` valid ones;
-//! the search stops after `completion_expansions` expansions (our choice).
-//! The completion's states live in a scratch tree; if one enters the goal
-//! region, the forward branch plus the completion branch is the solution,
-//! otherwise sampling goes on. A forward piece that enters the goal region
-//! by itself is a solution too.
+//! time, `pace` the branch's duration over its `d_Q` length (so an offset
+//! from the guide costs what the guide needs to cover it) and
+//! `w` = `heuristic_weight` (2). With `w > 1` a state that is ahead of the
+//! branch's schedule ranks better after waiting, so the search follows the
+//! branch's timing (which dodged the moving obstacles). The open list holds
+//! at most `queue_size` states (|Q| = 500, the paper's value; the worst are
+//! dropped); an expansion checks at most `max_tries` children in priority
+//! order (pieces through the goal region first) and keeps
+//! `completion_branching` (4) valid ones; a search ends after
+//! `completion_expansions` (500) expansions. The completion's states live in
+//! a scratch tree; if one enters the goal region, the forward branch plus the
+//! completion branch is the solution, otherwise sampling goes on. A forward
+//! piece that enters the goal region by itself is a solution too.
 //!
 //! Anytime: after a solution the window is fixed at its arrival time, the
 //! reverse tree stops below it, only forward pieces that can still beat it
@@ -50,8 +61,8 @@ use crate::params::{ParamError, ParamSpec, ParamValues};
 use crate::planner::{Planner, Problem};
 use crate::repair::checked_solution;
 use crate::rollout::{
-    Added, ForwardCheck, GrownTrees, Priority, add_piece, branch_controls, default_rollout_duration, expand_prop,
-    prop_candidates, random_rollout, Target,
+    Added, ForwardCheck, GrownTrees, Priority, Target, add_piece, branch_controls, default_rollout_duration,
+    expand_prop, prop_candidates, random_rollout,
 };
 use crate::sampler::TimeWindow;
 use crate::st_db_rrt::{add_goal_roots, precheck};
@@ -60,20 +71,132 @@ use crate::tree::{Edge, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
 
 /// The parameters of KIST and their defaults.
 pub const KIST_PARAMS: &[ParamSpec] = &[
-    ParamSpec { name: "delta", unit: "model distance", default: 0.3, min: 0.01, max: 5.0, integer: false, doc: "discontinuity bound of a reverse-tree jump and of the tree connection" },
-    ParamSpec { name: "lambda", unit: "1", default: 0.2, min: 0.0, max: 0.99, integer: false, doc: "weight of time in the space-time pseudometric" },
-    ParamSpec { name: "batch", unit: "samples", default: 1200.0, min: 1.0, max: 1e7, integer: true, doc: "samples per goal-region batch b" },
-    ParamSpec { name: "range_factor", unit: "1", default: 1.7, min: 1.01, max: 10.0, integer: false, doc: "growth factor f of the time upper bound per batch" },
-    ParamSpec { name: "max_tries", unit: "primitives", default: 16.0, min: 1.0, max: 1e5, integer: true, doc: "primitives tried per node in one expansion" },
-    ParamSpec { name: "goal_roots", unit: "roots", default: 4.0, min: 1.0, max: 1e3, integer: true, doc: "goal roots added per window (at start and per growth)" },
-    ParamSpec { name: "goal_bias", unit: "1", default: 0.1, min: 0.0, max: 1.0, integer: false, doc: "probability that an expansion targets the other tree's root (goal region / start) instead of the sample" },
-    ParamSpec { name: "p_other", unit: "1", default: 0.3, min: 0.0, max: 1.0, integer: false, doc: "probability that an expansion targets the other tree's newest node instead of the sample" },
-    ParamSpec { name: "p_rollout", unit: "1", default: 0.1, min: 0.0, max: 1.0, integer: false, doc: "probability that a forward expansion is a random action rollout" },
-    ParamSpec { name: "rollout_t_max", unit: "s", default: 0.0, min: 0.0, max: 100.0, integer: false, doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)" },
-    ParamSpec { name: "queue_size", unit: "states", default: 500.0, min: 1.0, max: 1e6, integer: true, doc: "bound |Q| on the completion's open list" },
-    ParamSpec { name: "completion_expansions", unit: "expansions", default: 200.0, min: 1.0, max: 1e6, integer: true, doc: "most expansions of one completion search" },
-    ParamSpec { name: "completion_branching", unit: "children", default: 4.0, min: 1.0, max: 1e3, integer: true, doc: "valid children kept per completion expansion" },
-    ParamSpec { name: "heuristic_weight", unit: "1", default: 2.0, min: 0.0, max: 100.0, integer: false, doc: "weight w of the guide's cost-to-goal in the completion priority" },
+    ParamSpec {
+        name: "delta",
+        unit: "model distance",
+        default: 0.3,
+        min: 0.01,
+        max: 5.0,
+        integer: false,
+        doc: "discontinuity bound of a reverse-tree jump and of the tree connection",
+    },
+    ParamSpec {
+        name: "lambda",
+        unit: "1",
+        default: 0.2,
+        min: 0.0,
+        max: 0.99,
+        integer: false,
+        doc: "weight of time in the space-time pseudometric",
+    },
+    ParamSpec {
+        name: "batch",
+        unit: "samples",
+        default: 1200.0,
+        min: 1.0,
+        max: 1e7,
+        integer: true,
+        doc: "samples per goal-region batch b",
+    },
+    ParamSpec {
+        name: "range_factor",
+        unit: "1",
+        default: 1.7,
+        min: 1.01,
+        max: 10.0,
+        integer: false,
+        doc: "growth factor f of the time upper bound per batch",
+    },
+    ParamSpec {
+        name: "max_tries",
+        unit: "primitives",
+        default: 16.0,
+        min: 1.0,
+        max: 1e5,
+        integer: true,
+        doc: "primitives tried per node in one expansion",
+    },
+    ParamSpec {
+        name: "goal_roots",
+        unit: "roots",
+        default: 4.0,
+        min: 1.0,
+        max: 1e3,
+        integer: true,
+        doc: "goal roots added per window (at start and per growth)",
+    },
+    ParamSpec {
+        name: "goal_bias",
+        unit: "1",
+        default: 0.1,
+        min: 0.0,
+        max: 1.0,
+        integer: false,
+        doc: "probability that an expansion targets the other tree's root (goal region / start) instead of the sample",
+    },
+    ParamSpec {
+        name: "p_other",
+        unit: "1",
+        default: 0.3,
+        min: 0.0,
+        max: 1.0,
+        integer: false,
+        doc: "probability that an expansion targets the other tree's newest node instead of the sample",
+    },
+    ParamSpec {
+        name: "p_rollout",
+        unit: "1",
+        default: 0.1,
+        min: 0.0,
+        max: 1.0,
+        integer: false,
+        doc: "probability that a forward expansion is a random action rollout",
+    },
+    ParamSpec {
+        name: "rollout_t_max",
+        unit: "s",
+        default: 0.0,
+        min: 0.0,
+        max: 100.0,
+        integer: false,
+        doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)",
+    },
+    ParamSpec {
+        name: "queue_size",
+        unit: "states",
+        default: 500.0,
+        min: 1.0,
+        max: 1e6,
+        integer: true,
+        doc: "bound |Q| on the completion's open list",
+    },
+    ParamSpec {
+        name: "completion_expansions",
+        unit: "expansions",
+        default: 500.0,
+        min: 1.0,
+        max: 1e6,
+        integer: true,
+        doc: "most expansions of one completion search",
+    },
+    ParamSpec {
+        name: "completion_branching",
+        unit: "children",
+        default: 4.0,
+        min: 1.0,
+        max: 1e3,
+        integer: true,
+        doc: "valid children kept per completion expansion",
+    },
+    ParamSpec {
+        name: "heuristic_weight",
+        unit: "1",
+        default: 2.0,
+        min: 0.0,
+        max: 100.0,
+        integer: false,
+        doc: "weight w of the guide's cost-to-goal in the completion priority",
+    },
 ];
 
 /// How many nearby nodes of the other tree a connection test looks at.
@@ -126,11 +249,12 @@ impl Completion<'_> {
 
     /// The priority of a state at `(q, step)` targeting waypoint `j`, for a
     /// search that started at `step0`.
-    fn priority(&self, guide: &[Waypoint], j: usize, q: &[f64], step: i64, step0: i64) -> f64 {
+    fn priority(&self, guide: &[Waypoint], pace: f64, j: usize, q: &[f64], step: i64, step0: i64) -> f64 {
         let model = self.problem.model;
         let dt = model.dt();
         let w = &guide[j];
-        let reach = model.lower_bound_time(q, &w.q).max((w.step - step) as f64 * dt);
+        let reach =
+            (pace * model.distance(q, &w.q)).max(model.lower_bound_time(q, &w.q)).max((w.step - step) as f64 * dt);
         (step - step0) as f64 * dt + self.weight * (reach + w.to_goal)
     }
 
@@ -158,20 +282,23 @@ impl Completion<'_> {
                 })
                 .collect()
         };
+        // The guide's own pace [s per d_Q unit]: its duration over its length.
+        let length: f64 = guide.windows(2).map(|w| model.distance(&w[0].q, &w[1].q)).sum();
+        let pace = if length > 1e-9 && guide[0].to_goal > 0.0 {
+            guide[0].to_goal / length
+        } else {
+            let d = model.distance(fwd.q(f), self.problem.goal());
+            if d > 1e-9 { model.lower_bound_time(fwd.q(f), self.problem.goal()) / d } else { 1.0 }
+        };
         let step0 = fwd.nodes[f as usize].step;
         let mut local = SpaceTimeTree::new(TreeDirection::Forward, fwd.metric().clone(), nx);
         local.add(fwd.q(f), step0, None, Edge::Root).ok()?;
         let j0 = self.advance(&guide, 0, fwd.q(f));
         let mut target = vec![j0];
         let mut open = BTreeSet::new();
-        open.insert((Priority(self.priority(&guide, j0, fwd.q(f), step0, step0)), 0u32));
-        let mut maxj = j0;
-        let mut pops = 0;
-        let mut bestd = f64::INFINITY;
-        let mut fails = 0;
+        open.insert((Priority(self.priority(&guide, pace, j0, fwd.q(f), step0, step0)), 0u32));
         for _ in 0..self.expansions {
             let Some((_, s)) = open.pop_first() else { break };
-            pops += 1;
             let q = local.q(s).to_vec();
             let (step, j) = (local.nodes[s as usize].step, target[s as usize]);
             let mut children: Vec<(f64, u32, usize, Vec<f64>)> =
@@ -181,7 +308,11 @@ impl Completion<'_> {
                         let n = states.len() / nx - 1;
                         let landing = &states[n * nx..];
                         let jc = self.advance(&guide, j, landing);
-                        (self.priority(&guide, jc, landing, step + n as i64, step0), i, jc, states)
+                        let key = match check.enters_goal(&states) {
+                            true => f64::NEG_INFINITY,
+                            false => self.priority(&guide, pace, jc, landing, step + n as i64, step0),
+                        };
+                        (key, i, jc, states)
                     })
                     .collect();
             children.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -190,11 +321,8 @@ impl Completion<'_> {
                 stats.primitive_applications += 1;
                 let checked = check.check(&states, step, stats);
                 if checked.steps < states.len() / nx - 1 && !checked.goal {
-                    fails += 1;
                     continue;
                 }
-                maxj = maxj.max(jc);
-                bestd = bestd.min(model.distance(&states[states.len() - nx..], self.problem.goal()));
                 let controls = self.problem.library.set.primitives[i as usize].controls();
                 let Some(added) = add_piece(&mut local, model, s, controls, &states, checked, self.delta) else {
                     continue;
@@ -213,7 +341,6 @@ impl Completion<'_> {
                 }
             }
         }
-        eprintln!("DBG completion guide {} j0 {j0} maxj {maxj} pops {pops} open {} local {} fails {fails} bestd {bestd:.3} t_f {} t_root {}", guide.len(), open.len(), local.len(), step0, guide.last().unwrap().step);
         None
     }
 }
@@ -270,10 +397,6 @@ impl Kist {
         let mut tried: HashSet<(u32, u32)> = HashSet::new();
         let (mut last_forward, mut last_reverse) = (None, None);
         let mut iterations = 0u64;
-        let mut dbg = [0u64; 6];
-        let mut best_d = f64::INFINITY;
-        let mut min_gap = f64::INFINITY;
-        let mut n_near = 0u64;
         while !termination.should_stop(started, iterations, outcome.solutions.len()) {
             iterations += 1;
             let before = window.upper;
@@ -298,7 +421,8 @@ impl Kist {
             let biased = choice < goal_bias;
             let towards_other = !biased && choice < goal_bias + p_other;
             if iterations % 2 == 1 {
-                let other = last_reverse.filter(|_| towards_other).map(|r| (rev.q(r).to_vec(), rev.nodes[r as usize].step));
+                let other =
+                    last_reverse.filter(|_| towards_other).map(|r| (rev.q(r).to_vec(), rev.nodes[r as usize].step));
                 let target = if biased {
                     let t = uniform(rng, window.lower, window.upper);
                     Target::Goal { q: problem.goal(), step: (t / dt).round() as i64 }
@@ -311,15 +435,13 @@ impl Kist {
                     let (tq, ts) = target.anchor();
                     let mut near = Vec::new();
                     fwd.nearest_consistent(model, tq, ts, 1, &mut near);
-                    near.first().and_then(|&v| {
-                        random_rollout(&mut fwd, &check, v, &target, 1, t_max, delta, rng, &mut stats)
-                    })
+                    near.first()
+                        .and_then(|&v| random_rollout(&mut fwd, &check, v, &target, 1, t_max, delta, rng, &mut stats))
                 } else {
                     expand_prop(&mut fwd, &check, problem.library, &target, delta, max_tries, &mut stats)
                 };
                 let Some(added) = added else { continue };
                 last_forward = Some(added.node);
-                best_d = best_d.min(model.distance(fwd.q(added.node), problem.goal()));
                 if added.goal {
                     goal_node = Some(branch_controls(&fwd, nu, added.node));
                 } else {
@@ -327,8 +449,6 @@ impl Kist {
                     let (q, s) = (fwd.q(f).to_vec(), fwd.nodes[f as usize].step);
                     let mut near = Vec::new();
                     rev.nearest_consistent(model, &q, s, CONNECT_NEIGHBOURS, &mut near);
-                    for &r in &near { min_gap = min_gap.min(model.distance(rev.q(r), &q)); }
-                    n_near += near.len() as u64;
                     pair = near.into_iter().find(|&r| model.distance(rev.q(r), &q) <= delta).map(|r| (f, r));
                 }
             } else {
@@ -346,7 +466,8 @@ impl Kist {
                     goal: problem.goal(),
                     best_steps,
                 };
-                let other = last_forward.filter(|_| towards_other).map(|f| (fwd.q(f).to_vec(), fwd.nodes[f as usize].step));
+                let other =
+                    last_forward.filter(|_| towards_other).map(|f| (fwd.q(f).to_vec(), fwd.nodes[f as usize].step));
                 let (tq, ts) = match &other {
                     _ if biased => (problem.start(), 0),
                     Some((q, s)) => (&q[..], *s),
@@ -368,9 +489,7 @@ impl Kist {
                     if best_steps.is_some_and(|b| rev.nodes[root as usize].step >= b) || !tried.insert((f, r)) {
                         continue;
                     }
-                    dbg[0] += 1;
                     let Some((local, g)) = completion.run(&fwd, f, &rev, r, &check, &mut stats) else { continue };
-                    dbg[1] += 1;
                     branch_controls(&fwd, nu, f).and_then(|mut c| {
                         c.extend(branch_controls(&local, nu, g)?);
                         Some(c)
@@ -390,7 +509,6 @@ impl Kist {
                 }
             }
         }
-        eprintln!("DBG kist completions {} ok {} best_d {best_d:.3} min_gap {min_gap:.3} n_near {n_near}", dbg[0], dbg[1]);
         stats.iterations = iterations;
         stats.forward_nodes = fwd.len() as u64;
         stats.reverse_nodes = rev.len() as u64;

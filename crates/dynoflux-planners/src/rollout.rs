@@ -88,6 +88,12 @@ pub struct Checked {
 }
 
 impl ForwardCheck<'_> {
+    /// Whether a state after the first of `states` lies within the goal tolerance.
+    pub fn enters_goal(&self, states: &[f64]) -> bool {
+        let nx = self.model.nx();
+        states.chunks(nx).skip(1).any(|x| self.model.distance(x, self.goal) <= self.goal_tolerance)
+    }
+
     /// Checks `states` (flat, `n + 1` states; the first, already valid, at
     /// step `first_step`) and returns the longest valid prefix, cut at the
     /// first goal state. Counts footprint checks in `stats.collision_checks`.
@@ -121,21 +127,27 @@ impl ForwardCheck<'_> {
         if limit == 0 {
             return Checked { steps: 0, goal: false };
         }
-        // States at their own times (world box included).
-        let t1 = (first_step + 1) as f64 * dt;
-        let hit = self.world.first_collision(model, &states[nx..(limit + 1) * nx], t1, dt);
-        stats.collision_checks += hit.map_or(limit, |i| i + 1) as u64;
-        let mut valid = hit.unwrap_or(limit);
-        // Interior sub-steps of the steps between valid states, as the checker does.
-        for k in 0..valid {
+        // The states and, as the independent checker does, the interior
+        // sub-steps of every step (interpolated, obstacles at the sub-step's
+        // time), as one sequence at `dt / (SUBSTEPS + 1)`: one broad phase for
+        // the whole piece, early exit at the first contact (touching counts,
+        // stricter than the checker's penetration tolerance).
+        let per = SUBSTEPS + 1;
+        let mut fine = vec![0.0; limit * per * nx];
+        for k in 0..limit {
             let (a, b) = (&states[k * nx..(k + 1) * nx], &states[(k + 1) * nx..(k + 2) * nx]);
-            let t_a = (first_step + k as i64) as f64 * dt;
-            stats.collision_checks += SUBSTEPS as u64;
-            if self.world.max_penetration_on_segment(model, a, b, t_a, dt, SUBSTEPS) > 0.0 {
-                valid = k;
-                break;
+            for i in 1..per {
+                let at = (k * per + i - 1) * nx;
+                model.interpolate(a, b, i as f64 / per as f64, &mut fine[at..at + nx]);
             }
+            let at = (k * per + per - 1) * nx;
+            fine[at..at + nx].copy_from_slice(b);
         }
+        let h = dt / per as f64;
+        let hit = self.world.first_collision(model, &fine, first_step as f64 * dt + h, h);
+        stats.collision_checks += hit.map_or(limit * per, |i| i + 1) as u64;
+        // A contact at fine index `i` lies in step `i / per`: the steps before it are clean.
+        let valid = hit.map_or(limit, |i| i / per);
         Checked { steps: valid, goal: goal_at == Some(valid) && valid > 0 }
     }
 }
@@ -226,7 +238,12 @@ pub fn random_rollout(
 
 /// The applicable primitives at `q` (forward lookup within `delta`), each
 /// rolled out from `q` itself: `(primitive index, states)`.
-pub fn prop_candidates(model: &dyn Dynamics, library: &MotionLibrary<'_>, q: &[f64], delta: f64) -> Vec<(u32, Vec<f64>)> {
+pub fn prop_candidates(
+    model: &dyn Dynamics,
+    library: &MotionLibrary<'_>,
+    q: &[f64],
+    delta: f64,
+) -> Vec<(u32, Vec<f64>)> {
     let mut applicable = Vec::new();
     library.forward.query(q, delta, &mut applicable);
     applicable.into_iter().map(|i| (i, model.rollout(q, library.set.primitives[i as usize].controls()))).collect()
@@ -294,9 +311,14 @@ pub fn prop_from(
     let nx = model.nx();
     let q = tree.q(node).to_vec();
     let step = tree.nodes[node as usize].step;
+    // Pieces that pass through the goal region come first, whatever the target.
     let mut scored: Vec<(f64, u32, Vec<f64>)> = prop_candidates(model, library, &q, delta)
         .into_iter()
-        .map(|(i, states)| (target.score(tree, model, &states, step), i, states))
+        .map(|(i, states)| {
+            let score =
+                if check.enters_goal(&states) { f64::NEG_INFINITY } else { target.score(tree, model, &states, step) };
+            (score, i, states)
+        })
         .collect();
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     for (_, i, states) in scored.into_iter().take(max_tries) {
@@ -399,7 +421,8 @@ mod tests {
         let m = RobotKind::Unicycle1.model();
         let world = World::new([0.0, 0.0], [1.0, 1.0], Vec::new()).unwrap();
         let goal = [0.5, 0.5, 0.0];
-        let check = ForwardCheck { model: m.as_ref(), world: &world, goal: &goal, goal_tolerance: 0.1, best_steps: None };
+        let check =
+            ForwardCheck { model: m.as_ref(), world: &world, goal: &goal, goal_tolerance: 0.1, best_steps: None };
         let mut stats = Stats::default();
         // Straight right at 0.5 m/s from x = 0.72: x = 0.97 after 5 steps, outside after 6.
         let states = m.rollout(&[0.72, 0.2, 0.0], &[0.5, 0.0].repeat(10));

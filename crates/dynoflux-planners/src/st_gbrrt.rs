@@ -8,18 +8,24 @@
 //! One iteration: draw a conditional space-time sample (ST-RRT* sampling
 //! with goal-region expansion; goal roots are added at the start and when
 //! the window grows); Expand the reverse tree towards it with BEST; then grow
-//! the forward tree once, either by exploitation or by exploration:
+//! the forward tree once, by exploitation or by exploration:
 //! - Exploitation (when some forward node has a heuristic, with probability
-//!   `1 - p_explore`): the forward node with the lowest
+//!   `1 - p_explore`, `p_explore` = 0.3): the forward node with the lowest
 //!   `f = t + w * (t_lb(q, q_u) + c2g(u))` is taken from the open set, where
 //!   `u` is its best reverse node within `r_max` (`d_Q`, time-consistent: `u`
-//!   is at least `t_lb` later) and `c2g(u)` the time from `u` to its goal root
-//!   along the reverse tree. PROP from that node towards `u`'s parent (the
-//!   next node "down" the reverse tree; `u` itself if it is a root) adds the
-//!   first valid rolled-out primitive. A node leaves the open set when it is
-//!   taken and comes back only when a better heuristic appears.
-//! - Exploration: a random action rollout from the forward node nearest
-//!   (time-consistent) to the sample.
+//!   is at least `t_lb` later), `c2g(u)` the time from `u` to its goal root
+//!   along the reverse tree and `w` = `heuristic_weight` (1, GBRRT's f = g +
+//!   h). PROP from that node towards `u`'s parent (the next node "down" the
+//!   reverse tree) adds the best valid rolled-out primitive; when that parent
+//!   (or `u`) is a goal root the target is the goal region at any time
+//!   (pieces ranked by their closest state to the goal). A node may be
+//!   exploited `exploit_repeats` (3) times per heuristic value (its next
+//!   child is the next-best primitive, as the first is now a duplicate); it
+//!   comes back after that only with a better heuristic.
+//! - Exploration: `explore_candidates` (4) random actions from the forward
+//!   node nearest (time-consistent) to the sample, the one ending nearest
+//!   the sample tried first ("a random action towards the sample"; with 1
+//!   candidate the costs on the unicycles were 25-200% higher).
 //!
 //! The heuristic is continuous: every new reverse node offers itself to the
 //! forward nodes within `r_max` of it (and every new forward node looks for
@@ -39,8 +45,8 @@ use crate::params::{ParamError, ParamSpec, ParamValues};
 use crate::planner::{Planner, Problem};
 use crate::repair::checked_solution;
 use crate::rollout::{
-    Added, ForwardCheck, GrownTrees, Priority, branch_controls, default_rollout_duration, prop_from, random_rollout,
-    Target,
+    Added, ForwardCheck, GrownTrees, Priority, Target, branch_controls, default_rollout_duration, prop_from,
+    random_rollout,
 };
 use crate::sampler::TimeWindow;
 use crate::st_db_rrt::{add_goal_roots, precheck};
@@ -49,17 +55,114 @@ use crate::tree::{Edge, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
 
 /// The parameters of ST-GBRRT and their defaults.
 pub const ST_GBRRT_PARAMS: &[ParamSpec] = &[
-    ParamSpec { name: "delta", unit: "model distance", default: 0.3, min: 0.01, max: 5.0, integer: false, doc: "discontinuity bound of a reverse-tree primitive jump" },
-    ParamSpec { name: "lambda", unit: "1", default: 0.2, min: 0.0, max: 0.99, integer: false, doc: "weight of time in the space-time pseudometric" },
-    ParamSpec { name: "batch", unit: "samples", default: 1200.0, min: 1.0, max: 1e7, integer: true, doc: "samples per goal-region batch b" },
-    ParamSpec { name: "range_factor", unit: "1", default: 1.7, min: 1.01, max: 10.0, integer: false, doc: "growth factor f of the time upper bound per batch" },
-    ParamSpec { name: "max_tries", unit: "primitives", default: 16.0, min: 1.0, max: 1e5, integer: true, doc: "primitives tried per node in one expansion" },
-    ParamSpec { name: "goal_roots", unit: "roots", default: 4.0, min: 1.0, max: 1e3, integer: true, doc: "goal roots added per window (at start and per growth)" },
-    ParamSpec { name: "r_max", unit: "model distance", default: 0.3, min: 0.01, max: 10.0, integer: false, doc: "a forward node takes its heuristic from reverse nodes within this d_Q" },
-    ParamSpec { name: "p_explore", unit: "1", default: 0.3, min: 0.0, max: 1.0, integer: false, doc: "probability of a random action rollout although a node could be exploited" },
-    ParamSpec { name: "explore_candidates", unit: "actions", default: 4.0, min: 1.0, max: 1e4, integer: true, doc: "random actions drawn per exploration; the one ending nearest the sample is tried first" },
-    ParamSpec { name: "heuristic_weight", unit: "1", default: 1.0, min: 0.0, max: 100.0, integer: false, doc: "weight w of the cost-to-goal in f = t + w h" },
-    ParamSpec { name: "rollout_t_max", unit: "s", default: 0.0, min: 0.0, max: 100.0, integer: false, doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)" },
+    ParamSpec {
+        name: "delta",
+        unit: "model distance",
+        default: 0.3,
+        min: 0.01,
+        max: 5.0,
+        integer: false,
+        doc: "discontinuity bound of a reverse-tree primitive jump",
+    },
+    ParamSpec {
+        name: "lambda",
+        unit: "1",
+        default: 0.2,
+        min: 0.0,
+        max: 0.99,
+        integer: false,
+        doc: "weight of time in the space-time pseudometric",
+    },
+    ParamSpec {
+        name: "batch",
+        unit: "samples",
+        default: 1200.0,
+        min: 1.0,
+        max: 1e7,
+        integer: true,
+        doc: "samples per goal-region batch b",
+    },
+    ParamSpec {
+        name: "range_factor",
+        unit: "1",
+        default: 1.7,
+        min: 1.01,
+        max: 10.0,
+        integer: false,
+        doc: "growth factor f of the time upper bound per batch",
+    },
+    ParamSpec {
+        name: "max_tries",
+        unit: "primitives",
+        default: 16.0,
+        min: 1.0,
+        max: 1e5,
+        integer: true,
+        doc: "primitives tried per node in one expansion",
+    },
+    ParamSpec {
+        name: "goal_roots",
+        unit: "roots",
+        default: 4.0,
+        min: 1.0,
+        max: 1e3,
+        integer: true,
+        doc: "goal roots added per window (at start and per growth)",
+    },
+    ParamSpec {
+        name: "r_max",
+        unit: "model distance",
+        default: 0.3,
+        min: 0.01,
+        max: 10.0,
+        integer: false,
+        doc: "a forward node takes its heuristic from reverse nodes within this d_Q",
+    },
+    ParamSpec {
+        name: "p_explore",
+        unit: "1",
+        default: 0.3,
+        min: 0.0,
+        max: 1.0,
+        integer: false,
+        doc: "probability of a random action rollout although a node could be exploited",
+    },
+    ParamSpec {
+        name: "explore_candidates",
+        unit: "actions",
+        default: 4.0,
+        min: 1.0,
+        max: 1e4,
+        integer: true,
+        doc: "random actions drawn per exploration; the one ending nearest the sample is tried first",
+    },
+    ParamSpec {
+        name: "exploit_repeats",
+        unit: "expansions",
+        default: 3.0,
+        min: 1.0,
+        max: 1e3,
+        integer: true,
+        doc: "how often one forward node may be exploited with one heuristic value",
+    },
+    ParamSpec {
+        name: "heuristic_weight",
+        unit: "1",
+        default: 1.0,
+        min: 0.0,
+        max: 100.0,
+        integer: false,
+        doc: "weight w of the cost-to-goal in f = t + w h",
+    },
+    ParamSpec {
+        name: "rollout_t_max",
+        unit: "s",
+        default: 0.0,
+        min: 0.0,
+        max: 100.0,
+        integer: false,
+        doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)",
+    },
 ];
 
 /// How many nearby nodes of the other tree a new node looks at for the heuristic.
@@ -82,6 +185,7 @@ impl Default for StGbrrt {
 struct Heuristic {
     key: f64,
     reverse: u32,
+    uses: u32,
 }
 
 /// The continuous reverse-tree heuristic over the forward nodes and the
@@ -115,7 +219,7 @@ impl Guidance {
         if let Some(old) = slot.take() {
             self.open.remove(&(Priority(old.key), v));
         }
-        *slot = Some(Heuristic { key, reverse: u });
+        *slot = Some(Heuristic { key, reverse: u, uses: 0 });
         self.open.insert((Priority(key), v));
     }
 
@@ -150,7 +254,18 @@ impl Guidance {
     /// Takes the most promising forward node and its reverse node out of the open set.
     fn pop(&mut self) -> Option<(u32, u32)> {
         let (_, v) = self.open.pop_first()?;
-        self.heuristic[v as usize].map(|h| (v, h.reverse))
+        let h = self.heuristic[v as usize].as_mut()?;
+        h.uses += 1;
+        Some((v, h.reverse))
+    }
+
+    /// Puts an exploited node back if it may be exploited again.
+    fn reuse(&mut self, v: u32, repeats: u32) {
+        if let Some(h) = self.heuristic[v as usize]
+            && h.uses < repeats
+        {
+            self.open.insert((Priority(h.key), v));
+        }
     }
 }
 
@@ -173,6 +288,7 @@ impl StGbrrt {
         let max_tries = p.get("max_tries") as usize;
         let p_explore = p.get("p_explore");
         let explore_candidates = p.get("explore_candidates") as usize;
+        let repeats = p.get("exploit_repeats") as u32;
         let t_max = match p.get("rollout_t_max") {
             t if t > 0.0 => t,
             _ => default_rollout_duration(problem.model),
@@ -185,8 +301,12 @@ impl StGbrrt {
         let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), nx);
         let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, nx);
         let _ = fwd.add(problem.start(), 0, None, Edge::Root);
-        let mut guidance =
-            Guidance { heuristic: vec![None], open: BTreeSet::new(), r_max: p.get("r_max"), weight: p.get("heuristic_weight") };
+        let mut guidance = Guidance {
+            heuristic: vec![None],
+            open: BTreeSet::new(),
+            r_max: p.get("r_max"),
+            weight: p.get("heuristic_weight"),
+        };
         let mut window =
             TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"));
         let n_roots = p.get("goal_roots") as usize;
@@ -198,8 +318,6 @@ impl StGbrrt {
         let mut outcome = Outcome::empty(Status::NoSolution, Stats::default());
         let mut best_steps: Option<i64> = None;
         let mut iterations = 0u64;
-        let mut dbg = [0u64; 6];
-        let mut best_d = f64::INFINITY;
         while !termination.should_stop(started, iterations, outcome.solutions.len()) {
             iterations += 1;
             let before = window.upper;
@@ -247,7 +365,6 @@ impl StGbrrt {
                     random_rollout(&mut fwd, &check, v, &target, explore_candidates, t_max, delta, rng, &mut stats)
                 })
             } else {
-                dbg[0] += 1;
                 guidance.pop().and_then(|(v, u)| {
                     let target = rev.nodes[u as usize].parent.unwrap_or(u);
                     let (tq, ts) = (rev.q(target).to_vec(), rev.nodes[target as usize].step);
@@ -256,16 +373,16 @@ impl StGbrrt {
                         None => Target::Goal { q: problem.goal(), step: ts },
                         Some(_) => Target::State { q: &tq, step: ts },
                     };
-                    prop_from(&mut fwd, &check, problem.library, v, &target, delta, max_tries, &mut stats)
+                    let added = prop_from(&mut fwd, &check, problem.library, v, &target, delta, max_tries, &mut stats);
+                    if added.is_some() {
+                        guidance.reuse(v, repeats);
+                    }
+                    added
                 })
             };
             let Some(added) = added else { continue };
-            if !explore { dbg[1] += 1; }
-            best_d = best_d.min(model.distance(fwd.q(added.node), problem.goal()));
             if !added.goal {
-                let had = guidance.open.len();
                 guidance.forward_added(problem, &fwd, &mut rev, added.node);
-                if guidance.open.len() > had { dbg[if explore {3} else {2}] += 1; }
                 continue;
             }
             let Some(controls) = branch_controls(&fwd, nu, added.node) else { continue };
@@ -280,7 +397,6 @@ impl StGbrrt {
                 }
             }
         }
-        eprintln!("DBG gbrrt exploit {} ok {} chained {} explore-hooked {} best_d {best_d:.3}", dbg[0], dbg[1], dbg[2], dbg[3]);
         stats.iterations = iterations;
         stats.forward_nodes = fwd.len() as u64;
         stats.reverse_nodes = rev.len() as u64;

@@ -34,7 +34,13 @@ fn solve(name: &str, sc: &Scenario, lib: &MotionLibrary<'_>, seed: u64, t: &Term
     (out, trees.expect("a valid problem is searched"))
 }
 
-fn first_solution(planner: &dyn Planner, sc: &Scenario, lib: &MotionLibrary<'_>, seed: u64, iterations: u64) -> Outcome {
+fn first_solution(
+    planner: &dyn Planner,
+    sc: &Scenario,
+    lib: &MotionLibrary<'_>,
+    seed: u64,
+    iterations: u64,
+) -> Outcome {
     let problem = Problem { scenario: sc, model: sc.model(), library: lib };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     planner.solve(&problem, &Termination::iterations(iterations).or_first_solution(), &mut rng)
@@ -184,6 +190,17 @@ fn same_seed_same_outcome() {
     }
 }
 
+/// `DYNOFLUX_PARAMS` = `name=value`, comma-separated: overrides for the
+/// measurements (names a planner does not declare are skipped).
+fn set_params_from_env(planner: &mut dyn Planner) {
+    for kv in std::env::var("DYNOFLUX_PARAMS").unwrap_or_default().split(',').filter(|s| !s.is_empty()) {
+        let (k, v) = kv.split_once('=').expect("name=value");
+        if planner.params().specs().iter().any(|s| s.name == k) {
+            planner.set_param(k, v.parse().expect("a number")).unwrap();
+        }
+    }
+}
+
 /// Measurements for the report (not a check): `cargo test --release -p
 /// dynoflux-planners --test optimization_free -- --ignored --nocapture`.
 /// `DYNOFLUX_MEASURE` = `planner:scenario:iterations:batch`, comma-separated.
@@ -201,6 +218,7 @@ fn measure_on_test_scenarios() {
         let lib = library(&sc, 300);
         let mut planner = dynoflux_planners::make_planner(f[0]).unwrap();
         planner.set_param("batch", f[3].parse().unwrap()).unwrap();
+        set_params_from_env(planner.as_mut());
         let iterations: u64 = f[2].parse().unwrap();
         let (mut solved, mut t1, mut cost, mut iters) = (0, 0.0, 0.0, 0);
         for seed in 0..10 {
@@ -209,8 +227,17 @@ fn measure_on_test_scenarios() {
             let s = &out.stats;
             println!(
                 "  {} {} seed {seed}: {:?} it {} fwd {} rev {} cc {} prims {} rollouts {} t {:.3} cost {:?}",
-                f[0], f[1], out.status, s.iterations, s.forward_nodes, s.reverse_nodes, s.collision_checks,
-                s.primitive_applications, s.rollouts, s.search_time, out.first_cost()
+                f[0],
+                f[1],
+                out.status,
+                s.iterations,
+                s.forward_nodes,
+                s.reverse_nodes,
+                s.collision_checks,
+                s.primitive_applications,
+                s.rollouts,
+                s.search_time,
+                out.first_cost()
             );
             if let Some(c) = out.first_cost() {
                 solved += 1;
@@ -222,7 +249,12 @@ fn measure_on_test_scenarios() {
         let n = solved.max(1) as f64;
         println!(
             "{} {}: sr {}/10, mean t_1 {:.3} s, mean cost {:.2} s, mean iterations {:.0}",
-            f[0], f[1], solved, t1 / n, cost / n, iters as f64 / n
+            f[0],
+            f[1],
+            solved,
+            t1 / n,
+            cost / n,
+            iters as f64 / n
         );
     }
 }
@@ -250,17 +282,22 @@ fn measure_empty_worlds_all_robots() {
         let kind: RobotKind = robot.parse().unwrap();
         let lib = MotionLibrary::load(&MotionLibrary::default_path(&root, kind), sc.model(), None).unwrap();
         let planners = std::env::var("DYNOFLUX_PLANNERS").unwrap_or_else(|_| "kist,st-gbrrt".to_owned());
-        let robots = std::env::var("DYNOFLUX_ROBOTS").unwrap_or_else(|_| "unicycle1,unicycle2,car_with_trailer,planar_rotor".to_owned());
+        let robots = std::env::var("DYNOFLUX_ROBOTS")
+            .unwrap_or_else(|_| "unicycle1,unicycle2,car_with_trailer,planar_rotor".to_owned());
         if !robots.split(',').any(|r| r == robot) {
             continue;
         }
         for name in planners.split(',') {
-            let planner = dynoflux_planners::make_planner(name).unwrap();
+            let mut planner = dynoflux_planners::make_planner(name).unwrap();
+            set_params_from_env(planner.as_mut());
             let (mut solved, mut t1, mut cost) = (0, 0.0, 0.0);
             for seed in 0..seeds {
                 let problem = Problem { scenario: &sc, model: sc.model(), library: &lib };
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                let t = Termination::time(std::time::Duration::from_secs(std::env::var("DYNOFLUX_LIMIT").ok().and_then(|s| s.parse().ok()).unwrap_or(20))).or_first_solution();
+                let t = Termination::time(std::time::Duration::from_secs(
+                    std::env::var("DYNOFLUX_LIMIT").ok().and_then(|s| s.parse().ok()).unwrap_or(20),
+                ))
+                .or_first_solution();
                 let out = planner.solve(&problem, &t, &mut rng);
                 if name != "st-db-rrt" && name != "naive-db-rrt" {
                     assert_checked(&sc, &out);
@@ -268,8 +305,14 @@ fn measure_empty_worlds_all_robots() {
                 let s = &out.stats;
                 println!(
                     "  {name} {robot} seed {seed}: {:?} it {} fwd {} rev {} cc {} rollouts {} t {:.2} cost {:?}",
-                    out.status, s.iterations, s.forward_nodes, s.reverse_nodes, s.collision_checks, s.rollouts,
-                    s.search_time, out.first_cost()
+                    out.status,
+                    s.iterations,
+                    s.forward_nodes,
+                    s.reverse_nodes,
+                    s.collision_checks,
+                    s.rollouts,
+                    s.search_time,
+                    out.first_cost()
                 );
                 if let Some(c) = out.first_cost() {
                     solved += 1;
@@ -278,7 +321,58 @@ fn measure_empty_worlds_all_robots() {
                 }
             }
             let n = solved.max(1) as f64;
-            println!("{name} {robot} empty: sr {solved}/{seeds}, mean t_1 {:.2} s, mean cost {:.2} s", t1 / n, cost / n);
+            println!(
+                "{name} {robot} empty: sr {solved}/{seeds}, mean t_1 {:.2} s, mean cost {:.2} s",
+                t1 / n,
+                cost / n
+            );
+        }
+    }
+}
+
+/// Measurements for the report (not a check) on instances of the benchmark
+/// suite (`scenarios/<robot>/<name>.toml`) with the shipped primitive files:
+/// `DYNOFLUX_SUITE` = `robot/name`, comma-separated; `DYNOFLUX_LIMIT` [s]
+/// per run (default 20), `DYNOFLUX_SEEDS` (default 3).
+#[test]
+#[ignore]
+fn measure_on_suite() {
+    use dynoflux_dynamics::RobotKind;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let suite = std::env::var("DYNOFLUX_SUITE").unwrap_or_else(|_| "unicycle1/empty".to_owned());
+    let seeds: u64 = std::env::var("DYNOFLUX_SEEDS").ok().and_then(|s| s.parse().ok()).unwrap_or(3);
+    let limit: u64 = std::env::var("DYNOFLUX_LIMIT").ok().and_then(|s| s.parse().ok()).unwrap_or(20);
+    let planners = std::env::var("DYNOFLUX_PLANNERS").unwrap_or_else(|_| "kist,st-gbrrt".to_owned());
+    for instance in suite.split(',') {
+        let sc = Scenario::load(&root.join("scenarios").join(format!("{instance}.toml"))).unwrap_or_else(|e| panic!("{e}"));
+        let kind: RobotKind = sc.robot();
+        let lib = MotionLibrary::load(&MotionLibrary::default_path(&root.join("primitives"), kind), sc.model(), None)
+            .unwrap();
+        for name in planners.split(',') {
+            let mut planner = dynoflux_planners::make_planner(name).unwrap();
+            set_params_from_env(planner.as_mut());
+            let (mut solved, mut t1, mut cost) = (0, 0.0, 0.0);
+            for seed in 0..seeds {
+                let problem = Problem { scenario: &sc, model: sc.model(), library: &lib };
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                let t = Termination::time(std::time::Duration::from_secs(limit)).or_first_solution();
+                let out = planner.solve(&problem, &t, &mut rng);
+                if name != "st-db-rrt" && name != "naive-db-rrt" {
+                    assert_checked(&sc, &out);
+                }
+                let s = &out.stats;
+                println!(
+                    "  {name} {instance} seed {seed}: {:?} it {} fwd {} rev {} t {:.2} cost {:?}",
+                    out.status, s.iterations, s.forward_nodes, s.reverse_nodes, s.search_time, out.first_cost()
+                );
+                if let Some(c) = out.first_cost() {
+                    solved += 1;
+                    t1 += out.time_to_first().unwrap();
+                    cost += c;
+                }
+            }
+            let n = solved.max(1) as f64;
+            println!("{name} {instance}: sr {solved}/{seeds}, mean t_1 {:.2} s, mean cost {:.2} s", t1 / n, cost / n);
         }
     }
 }
