@@ -41,12 +41,8 @@ fn max_one_step_error(model: &dyn Dynamics, sol: &Solution) -> f64 {
     let mut next = vec![0.0; model.nx()];
     for (k, u) in sol.actions.iter().enumerate() {
         model.step(&sol.states[k], u, &mut next);
-        for i in 0..model.nx() {
-            let e = if model.angle_indices().contains(&i) {
-                angle::distance(next[i], sol.states[k + 1][i])
-            } else {
-                (next[i] - sol.states[k + 1][i]).abs()
-            };
+        for (i, (&p, &s)) in next.iter().zip(&sol.states[k + 1]).enumerate() {
+            let e = if model.angle_indices().contains(&i) { angle::distance(p, s) } else { (p - s).abs() };
             worst = worst.max(e);
         }
     }
@@ -89,8 +85,8 @@ fn semi_implicit_euler_does_not_fit_the_data() {
         let v = x[3] + dt * u[0];
         let w = x[4] + dt * u[1];
         let pred = [x[0] + dt * v * x[2].cos(), x[1] + dt * v * x[2].sin(), angle::wrap(x[2] + dt * w)];
-        for i in 0..3 {
-            worst = worst.max((pred[i] - sol.states[k + 1][i]).abs());
+        for (p, s) in pred.iter().zip(&sol.states[k + 1]) {
+            worst = worst.max((p - s).abs());
         }
     }
     assert!(worst > 1e-3, "semi-implicit error {worst:e} should be far above the 2.5e-5 tolerance");

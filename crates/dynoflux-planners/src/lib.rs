@@ -7,8 +7,10 @@
 //! progressive goal-region expansion (`sampler`), Expand / Connect with the
 //! RAND, BEST and PROP policies (`expand`), and the DDP repair of
 //! discontinuity-bounded paths followed by the independent checker
-//! (`repair`). Planners: [`NaiveDbRrt`] and [`StDbRrt`], behind the
-//! [`Planner`] trait; [`make_planner`] builds one by name.
+//! (`repair`), random action rollouts (`rollout`). Planners, behind the
+//! [`Planner`] trait: Naive Db-RRT and ST-Db-RRT (discontinuity-bounded
+//! search plus DDP repair), ST-GBRRT and KIST (feasible forward trees, no
+//! optimisation); [`make_planner`] builds one by name.
 //!
 //! Units: seconds for times, the model's distance `d_Q` for `delta`;
 //! node times are whole steps of the model's `dt` from the start at `t = 0`.

@@ -230,7 +230,12 @@ pub fn shorten(
             let s = j as f64 * k as f64 / k_new as f64;
             let i = (s.floor() as usize).min(k - 1);
             let frac = s - i as f64;
-            model.interpolate(&current.states[i * nx..(i + 1) * nx], &current.states[(i + 1) * nx..(i + 2) * nx], frac, &mut buf);
+            model.interpolate(
+                &current.states[i * nx..(i + 1) * nx],
+                &current.states[(i + 1) * nx..(i + 2) * nx],
+                frac,
+                &mut buf,
+            );
             guess.states.extend_from_slice(&buf);
             if j < k_new {
                 guess.controls.extend_from_slice(&current.controls[i * nu..(i + 1) * nu]);

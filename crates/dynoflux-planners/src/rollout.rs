@@ -408,7 +408,7 @@ mod tests {
         for _ in 0..200 {
             let c = random_action(m.as_ref(), t_max, &mut rng);
             let n = c.len() / 2;
-            assert!(n >= 1 && n <= 20, "{n} steps");
+            assert!((1..=20).contains(&n), "{n} steps");
             longest = longest.max(n);
             assert!(c.chunks(2).all(|u| u == &c[..2]));
             assert_eq!(m.control_violation(&c[..2]), 0.0);

@@ -24,8 +24,9 @@
 //!   comes back after that only with a better heuristic.
 //! - Exploration: `explore_candidates` (4) random actions from the forward
 //!   node nearest (time-consistent) to the sample, the one ending nearest
-//!   the sample tried first ("a random action towards the sample"; with 1
-//!   candidate the costs on the unicycles were 25-200% higher).
+//!   the sample tried first ("a random action towards the sample"; with a
+//!   single candidate ST-GBRRT solved fewer unicycle2 seeds in our runs and
+//!   its first costs on the unicycles were higher).
 //!
 //! The heuristic is continuous: every new reverse node offers itself to the
 //! forward nodes within `r_max` of it (and every new forward node looks for

@@ -190,78 +190,90 @@ fn same_seed_same_outcome() {
     }
 }
 
-/// `DYNOFLUX_PARAMS` = `name=value`, comma-separated: overrides for the
-/// measurements (names a planner does not declare are skipped).
-fn set_params_from_env(planner: &mut dyn Planner) {
-    for kv in std::env::var("DYNOFLUX_PARAMS").unwrap_or_default().split(',').filter(|s| !s.is_empty()) {
-        let (k, v) = kv.split_once('=').expect("name=value");
-        if planner.params().specs().iter().any(|s| s.name == k) {
-            planner.set_param(k, v.parse().expect("a number")).unwrap();
-        }
-    }
+// ---- Measurements for the report (ignored; not checks) ------------------
+//
+// `cargo test --release -p dynoflux-planners --test optimization_free -- --ignored --nocapture`
+// Environment: `DYNOFLUX_PLANNERS` (default `kist,st-gbrrt`), `DYNOFLUX_SEEDS`,
+// `DYNOFLUX_LIMIT` [s per run], `DYNOFLUX_PARAMS` (`name=value,...`; names a
+// planner does not declare are skipped). Wall-clock limits appear only here.
+
+fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
+    std::env::var(key).ok().and_then(|s| s.parse().ok()).unwrap_or(default)
 }
 
-/// Measurements for the report (not a check): `cargo test --release -p
-/// dynoflux-planners --test optimization_free -- --ignored --nocapture`.
-/// `DYNOFLUX_MEASURE` = `planner:scenario:iterations:batch`, comma-separated.
+fn env_planners() -> Vec<Box<dyn Planner>> {
+    let names: String = env_or("DYNOFLUX_PLANNERS", "kist,st-gbrrt".to_owned());
+    names
+        .split(',')
+        .map(|name| {
+            let mut planner = dynoflux_planners::make_planner(name).unwrap();
+            for kv in std::env::var("DYNOFLUX_PARAMS").unwrap_or_default().split(',').filter(|s| !s.is_empty()) {
+                let (k, v) = kv.split_once('=').expect("name=value");
+                if planner.params().specs().iter().any(|s| s.name == k) {
+                    planner.set_param(k, v.parse().expect("a number")).unwrap();
+                }
+            }
+            planner
+        })
+        .collect()
+}
+
+/// Runs `planner` on `sc` with seeds `0..seeds`, prints one line per run
+/// and the summary (success rate, mean t_1, mean first cost).
+fn measure(planner: &dyn Planner, label: &str, sc: &Scenario, lib: &MotionLibrary<'_>, seeds: u64, t: &Termination) {
+    let name = planner.name();
+    let (mut solved, mut t1, mut cost) = (0, 0.0, 0.0);
+    for seed in 0..seeds {
+        let problem = Problem { scenario: sc, model: sc.model(), library: lib };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let out = planner.solve(&problem, t, &mut rng);
+        if name == "kist" || name == "st-gbrrt" {
+            assert_checked(sc, &out);
+        }
+        let s = &out.stats;
+        println!(
+            "  {name} {label} seed {seed}: {:?} it {} fwd {} rev {} checks {} rollouts {} t {:.2} s cost {:?}",
+            out.status,
+            s.iterations,
+            s.forward_nodes,
+            s.reverse_nodes,
+            s.collision_checks,
+            s.rollouts,
+            s.search_time + s.optimization_time,
+            out.first_cost()
+        );
+        if let (Some(c), Some(t)) = (out.first_cost(), out.time_to_first()) {
+            solved += 1;
+            t1 += t;
+            cost += c;
+        }
+    }
+    let n = f64::from(solved.max(1));
+    println!("{name} {label}: sr {solved}/{seeds}, mean t_1 {:.3} s, mean first cost {:.2} s", t1 / n, cost / n);
+}
+
+/// The small test scenarios with 300 generated primitives and iteration
+/// limits (as in the checks above); `DYNOFLUX_MEASURE` =
+/// `scenario:iterations:batch`, comma-separated.
 #[test]
 #[ignore]
 fn measure_on_test_scenarios() {
-    let spec = std::env::var("DYNOFLUX_MEASURE").unwrap_or_else(|_| {
-        "kist:empty:3000:1200,kist:revolving_door:3000:1200,kist:wait_room:6000:300,\
-         st-gbrrt:empty:3000:1200,st-gbrrt:revolving_door:3000:1200,st-gbrrt:wait_room:6000:300"
-            .to_owned()
-    });
+    let spec: String =
+        env_or("DYNOFLUX_MEASURE", "empty:3000:1200,revolving_door:3000:1200,wait_room:6000:300".to_owned());
     for item in spec.split(',') {
         let f: Vec<&str> = item.split(':').collect();
-        let sc = scenario(f[1]);
+        let sc = scenario(f[0]);
         let lib = library(&sc, 300);
-        let mut planner = dynoflux_planners::make_planner(f[0]).unwrap();
-        planner.set_param("batch", f[3].parse().unwrap()).unwrap();
-        set_params_from_env(planner.as_mut());
-        let iterations: u64 = f[2].parse().unwrap();
-        let (mut solved, mut t1, mut cost, mut iters) = (0, 0.0, 0.0, 0);
-        for seed in 0..10 {
-            let out = first_solution(planner.as_ref(), &sc, &lib, seed, iterations);
-            assert_checked(&sc, &out);
-            let s = &out.stats;
-            println!(
-                "  {} {} seed {seed}: {:?} it {} fwd {} rev {} cc {} prims {} rollouts {} t {:.3} cost {:?}",
-                f[0],
-                f[1],
-                out.status,
-                s.iterations,
-                s.forward_nodes,
-                s.reverse_nodes,
-                s.collision_checks,
-                s.primitive_applications,
-                s.rollouts,
-                s.search_time,
-                out.first_cost()
-            );
-            if let Some(c) = out.first_cost() {
-                solved += 1;
-                t1 += out.time_to_first().unwrap();
-                cost += c;
-                iters += s.iterations;
-            }
+        let t = Termination::iterations(f[1].parse().unwrap()).or_first_solution();
+        for mut planner in env_planners() {
+            planner.set_param("batch", f[2].parse().unwrap()).unwrap();
+            measure(planner.as_ref(), f[0], &sc, &lib, env_or("DYNOFLUX_SEEDS", 10), &t);
         }
-        let n = solved.max(1) as f64;
-        println!(
-            "{} {}: sr {}/10, mean t_1 {:.3} s, mean cost {:.2} s, mean iterations {:.0}",
-            f[0],
-            f[1],
-            solved,
-            t1 / n,
-            cost / n,
-            iters as f64 / n
-        );
     }
 }
 
-/// Measurements for the report (not a check) on empty worlds for all four
-/// robots with the shipped primitive files, up to 20 s per run:
-/// `cargo test --release -p dynoflux-planners --test optimization_free -- --ignored --nocapture`.
+/// Empty 8 m x 6 m worlds for all four robots with the shipped primitive
+/// files (`DYNOFLUX_ROBOTS` selects), up to `DYNOFLUX_LIMIT` s per run.
 #[test]
 #[ignore]
 fn measure_empty_worlds_all_robots() {
@@ -273,106 +285,38 @@ fn measure_empty_worlds_all_robots() {
         ("car_with_trailer", "[1.0, 1.0, 0.0, 0.0]", "[7.0, 4.0, 0.0, 0.0]"),
         ("planar_rotor", "[1.0, 3.0, 0.0, 0.0, 0.0, 0.0]", "[5.0, 3.0, 0.0, 0.0, 0.0, 0.0]"),
     ];
-    let seeds: u64 = std::env::var("DYNOFLUX_SEEDS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
-    for (robot, start, goal) in cases {
+    let robots: String = env_or("DYNOFLUX_ROBOTS", "unicycle1,unicycle2,car_with_trailer,planar_rotor".to_owned());
+    let t = Termination::time(std::time::Duration::from_secs(env_or("DYNOFLUX_LIMIT", 20))).or_first_solution();
+    for (robot, start, goal) in cases.into_iter().filter(|c| robots.split(',').any(|r| r == c.0)) {
         let text = format!(
-            "name = \"measure/{robot}_empty\"\ndescription = \"An empty 8 m x 6 m world.\"\nrobot = \"{robot}\"\nstart = {start}\ngoal = {goal}\n\n[world]\nmin = [0.0, 0.0]\nmax = [8.0, 6.0]\n"
+            "name = \"measure/{robot}_empty\"\ndescription = \"An empty 8 m x 6 m world.\"\nrobot = \"{robot}\"\n\
+             start = {start}\ngoal = {goal}\n\n[world]\nmin = [0.0, 0.0]\nmax = [8.0, 6.0]\n"
         );
         let sc = Scenario::from_toml_str(&text, "measure.toml").unwrap();
         let kind: RobotKind = robot.parse().unwrap();
         let lib = MotionLibrary::load(&MotionLibrary::default_path(&root, kind), sc.model(), None).unwrap();
-        let planners = std::env::var("DYNOFLUX_PLANNERS").unwrap_or_else(|_| "kist,st-gbrrt".to_owned());
-        let robots = std::env::var("DYNOFLUX_ROBOTS")
-            .unwrap_or_else(|_| "unicycle1,unicycle2,car_with_trailer,planar_rotor".to_owned());
-        if !robots.split(',').any(|r| r == robot) {
-            continue;
-        }
-        for name in planners.split(',') {
-            let mut planner = dynoflux_planners::make_planner(name).unwrap();
-            set_params_from_env(planner.as_mut());
-            let (mut solved, mut t1, mut cost) = (0, 0.0, 0.0);
-            for seed in 0..seeds {
-                let problem = Problem { scenario: &sc, model: sc.model(), library: &lib };
-                let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                let t = Termination::time(std::time::Duration::from_secs(
-                    std::env::var("DYNOFLUX_LIMIT").ok().and_then(|s| s.parse().ok()).unwrap_or(20),
-                ))
-                .or_first_solution();
-                let out = planner.solve(&problem, &t, &mut rng);
-                if name != "st-db-rrt" && name != "naive-db-rrt" {
-                    assert_checked(&sc, &out);
-                }
-                let s = &out.stats;
-                println!(
-                    "  {name} {robot} seed {seed}: {:?} it {} fwd {} rev {} cc {} rollouts {} t {:.2} cost {:?}",
-                    out.status,
-                    s.iterations,
-                    s.forward_nodes,
-                    s.reverse_nodes,
-                    s.collision_checks,
-                    s.rollouts,
-                    s.search_time,
-                    out.first_cost()
-                );
-                if let Some(c) = out.first_cost() {
-                    solved += 1;
-                    t1 += out.time_to_first().unwrap();
-                    cost += c;
-                }
-            }
-            let n = solved.max(1) as f64;
-            println!(
-                "{name} {robot} empty: sr {solved}/{seeds}, mean t_1 {:.2} s, mean cost {:.2} s",
-                t1 / n,
-                cost / n
-            );
+        for planner in env_planners() {
+            measure(planner.as_ref(), &format!("{robot}/empty8x6"), &sc, &lib, env_or("DYNOFLUX_SEEDS", 5), &t);
         }
     }
 }
 
-/// Measurements for the report (not a check) on instances of the benchmark
-/// suite (`scenarios/<robot>/<name>.toml`) with the shipped primitive files:
-/// `DYNOFLUX_SUITE` = `robot/name`, comma-separated; `DYNOFLUX_LIMIT` [s]
-/// per run (default 20), `DYNOFLUX_SEEDS` (default 3).
+/// Instances of the benchmark suite (`scenarios/<robot>/<name>.toml`,
+/// `DYNOFLUX_SUITE` = `robot/name`, comma-separated) with the shipped
+/// primitive files, up to `DYNOFLUX_LIMIT` s per run.
 #[test]
 #[ignore]
 fn measure_on_suite() {
-    use dynoflux_dynamics::RobotKind;
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let suite = std::env::var("DYNOFLUX_SUITE").unwrap_or_else(|_| "unicycle1/empty".to_owned());
-    let seeds: u64 = std::env::var("DYNOFLUX_SEEDS").ok().and_then(|s| s.parse().ok()).unwrap_or(3);
-    let limit: u64 = std::env::var("DYNOFLUX_LIMIT").ok().and_then(|s| s.parse().ok()).unwrap_or(20);
-    let planners = std::env::var("DYNOFLUX_PLANNERS").unwrap_or_else(|_| "kist,st-gbrrt".to_owned());
+    let suite: String = env_or("DYNOFLUX_SUITE", "unicycle1/empty".to_owned());
+    let t = Termination::time(std::time::Duration::from_secs(env_or("DYNOFLUX_LIMIT", 20))).or_first_solution();
     for instance in suite.split(',') {
-        let sc = Scenario::load(&root.join("scenarios").join(format!("{instance}.toml"))).unwrap_or_else(|e| panic!("{e}"));
-        let kind: RobotKind = sc.robot();
-        let lib = MotionLibrary::load(&MotionLibrary::default_path(&root.join("primitives"), kind), sc.model(), None)
-            .unwrap();
-        for name in planners.split(',') {
-            let mut planner = dynoflux_planners::make_planner(name).unwrap();
-            set_params_from_env(planner.as_mut());
-            let (mut solved, mut t1, mut cost) = (0, 0.0, 0.0);
-            for seed in 0..seeds {
-                let problem = Problem { scenario: &sc, model: sc.model(), library: &lib };
-                let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                let t = Termination::time(std::time::Duration::from_secs(limit)).or_first_solution();
-                let out = planner.solve(&problem, &t, &mut rng);
-                if name != "st-db-rrt" && name != "naive-db-rrt" {
-                    assert_checked(&sc, &out);
-                }
-                let s = &out.stats;
-                println!(
-                    "  {name} {instance} seed {seed}: {:?} it {} fwd {} rev {} t {:.2} cost {:?}",
-                    out.status, s.iterations, s.forward_nodes, s.reverse_nodes, s.search_time, out.first_cost()
-                );
-                if let Some(c) = out.first_cost() {
-                    solved += 1;
-                    t1 += out.time_to_first().unwrap();
-                    cost += c;
-                }
-            }
-            let n = solved.max(1) as f64;
-            println!("{name} {instance}: sr {solved}/{seeds}, mean t_1 {:.2} s, mean cost {:.2} s", t1 / n, cost / n);
+        let path = root.join("scenarios").join(format!("{instance}.toml"));
+        let sc = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let lib_path = MotionLibrary::default_path(&root.join("primitives"), sc.robot());
+        let lib = MotionLibrary::load(&lib_path, sc.model(), None).unwrap();
+        for planner in env_planners() {
+            measure(planner.as_ref(), instance, &sc, &lib, env_or("DYNOFLUX_SEEDS", 3), &t);
         }
     }
 }

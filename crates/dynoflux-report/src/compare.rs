@@ -35,8 +35,7 @@ pub struct ComparisonRow {
 /// Compares `new` against the baseline `old`; rows sorted by scenario, then
 /// in the new summary's config order (baseline-only configs after).
 pub fn compare(new: &Summary, old: &Summary) -> Vec<ComparisonRow> {
-    let scenarios: BTreeSet<&str> =
-        new.scenarios.iter().chain(&old.scenarios).map(String::as_str).collect();
+    let scenarios: BTreeSet<&str> = new.scenarios.iter().chain(&old.scenarios).map(String::as_str).collect();
     let mut configs: Vec<&str> = new.configs.iter().map(String::as_str).collect();
     for config in &old.configs {
         if !configs.contains(&config.as_str()) {

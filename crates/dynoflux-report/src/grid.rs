@@ -50,7 +50,9 @@ impl Grid {
         for row in &self.rows {
             let cells: Vec<String> = row
                 .iter()
-                .map(|c| if c.bold && !c.text.is_empty() { format!("**{}**", escape(&c.text)) } else { escape(&c.text) })
+                .map(
+                    |c| if c.bold && !c.text.is_empty() { format!("**{}**", escape(&c.text)) } else { escape(&c.text) },
+                )
                 .collect();
             out.push_str(&format!("| {} |\n", cells.join(" | ")));
         }

@@ -47,7 +47,11 @@ pub fn inline_svg(svg: &str) -> &str {
 
 /// An `<img>` that carries the SVG in a base64 `data:` URI.
 pub fn embedded_svg(svg: &str, alt: &str) -> String {
-    format!("<img class=\"picture\" alt=\"{}\" src=\"data:image/svg+xml;base64,{}\"/>", html_escape(alt), base64(svg.as_bytes()))
+    format!(
+        "<img class=\"picture\" alt=\"{}\" src=\"data:image/svg+xml;base64,{}\"/>",
+        html_escape(alt),
+        base64(svg.as_bytes())
+    )
 }
 
 /// Standard base64 with padding (RFC 4648).

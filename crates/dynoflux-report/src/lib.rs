@@ -158,7 +158,13 @@ impl Report {
     pub fn markdown(&self) -> String {
         let style = self.options.style;
         let mut out = format!("# {}\n\n", self.options.title);
-        let _ = writeln!(out, "{} runs, {} scenarios, {} configs.\n", self.records.len(), self.summary.scenarios.len(), self.summary.configs.len());
+        let _ = writeln!(
+            out,
+            "{} runs, {} scenarios, {} configs.\n",
+            self.records.len(),
+            self.summary.scenarios.len(),
+            self.summary.configs.len()
+        );
         out.push_str("## Table II\n\n");
         out.push_str(&self.table2_markdown());
         out.push_str("\n## Details\n\n");
@@ -299,12 +305,28 @@ impl Report {
             write(&format!("plots/{slug}.cost.svg"), &cost)?;
             write(&format!("plots/{slug}.success.svg"), &success)?;
             let _ = writeln!(body, "<h3 id=\"plot-{slug}\">{}</h3>", grid::html_escape(&curves.scenario));
-            let _ = writeln!(body, "<div class=\"charts\">\n{}{}</div>", html::inline_svg(&cost), html::inline_svg(&success));
+            let _ = writeln!(
+                body,
+                "<div class=\"charts\">\n{}{}</div>",
+                html::inline_svg(&cost),
+                html::inline_svg(&success)
+            );
             for picture in self.pictures.iter().filter(|p| p.scenario == curves.scenario) {
                 let stem = slugs.unique(&format!("{slug}.{}", picture.config));
                 write(&format!("pictures/{stem}.svg"), &picture.svg)?;
-                let caption = format!("{}: best solution of {} (run {}, cost {} s)", picture.scenario, picture.config, picture.run_id, style.number(picture.cost));
-                let _ = writeln!(body, "<figure>{}<figcaption>{}</figcaption></figure>", html::embedded_svg(&picture.svg, &caption), grid::html_escape(&caption));
+                let caption = format!(
+                    "{}: best solution of {} (run {}, cost {} s)",
+                    picture.scenario,
+                    picture.config,
+                    picture.run_id,
+                    style.number(picture.cost)
+                );
+                let _ = writeln!(
+                    body,
+                    "<figure>{}<figcaption>{}</figcaption></figure>",
+                    html::embedded_svg(&picture.svg, &caption),
+                    grid::html_escape(&caption)
+                );
             }
         }
         sections.push(Section { title: "Instances".to_owned(), anchor: "instances".to_owned(), body });
@@ -312,11 +334,15 @@ impl Report {
         if !self.sweeps.is_empty() {
             let mut body = String::new();
             let planners = self.sweeps.iter().flat_map(|v| v.planners.iter().cloned());
-            let planners = summary::order_configs(planners.collect::<Vec<_>>().iter().map(String::as_str), &self.options.config_order);
+            let planners = summary::order_configs(
+                planners.collect::<Vec<_>>().iter().map(String::as_str),
+                &self.options.config_order,
+            );
             let color_of = |planner: &str| planners.iter().position(|p| p == planner).unwrap_or(0);
             for view in &self.sweeps {
                 let slug = slugs.unique(&format!("{}.{}", view.robot, view.tag));
-                let _ = writeln!(body, "<h3>{} on {}</h3>", grid::html_escape(&view.tag), grid::html_escape(&view.robot));
+                let _ =
+                    writeln!(body, "<h3>{} on {}</h3>", grid::html_escape(&view.tag), grid::html_escape(&view.robot));
                 body.push_str(&view.grid(style).to_html());
                 body.push_str("<div class=\"charts\">\n");
                 for (metric, chart) in view.charts(&color_of) {
@@ -331,7 +357,11 @@ impl Report {
         if !self.warnings.is_empty() {
             let items: String =
                 self.warnings.iter().map(|w| format!("<li>{}</li>\n", grid::html_escape(&w.to_string()))).collect();
-            sections.push(Section { title: "Warnings".to_owned(), anchor: "warnings".to_owned(), body: format!("<ul>\n{items}</ul>\n") });
+            sections.push(Section {
+                title: "Warnings".to_owned(),
+                anchor: "warnings".to_owned(),
+                body: format!("<ul>\n{items}</ul>\n"),
+            });
         }
 
         let mut frame = table::summary_frame(&self.summary, style)?;

@@ -75,7 +75,10 @@ fn picture(run: &RunRecord) -> Result<String, String> {
         if run.scenario_file.is_empty() {
             "the record names no scenario file".to_owned()
         } else {
-            format!("scenario file {} not found (tried beside the records and from the current folder)", run.scenario_file)
+            format!(
+                "scenario file {} not found (tried beside the records and from the current folder)",
+                run.scenario_file
+            )
         }
     })?;
     let scenario = Scenario::load(&scenario_path).map_err(|e| e.to_string())?;

@@ -185,7 +185,12 @@ impl Chart {
             if series.shape == Shape::Markers {
                 for &(x, y) in &series.points {
                     if let Some(y) = y {
-                        let _ = writeln!(svg, "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"{colour}\"/>", sx(x), sy(y));
+                        let _ = writeln!(
+                            svg,
+                            "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"{colour}\"/>",
+                            sx(x),
+                            sy(y)
+                        );
                     }
                 }
             }
@@ -200,7 +205,8 @@ impl Chart {
                 x + 20.0,
                 color(series.color)
             );
-            let _ = writeln!(svg, "<text x=\"{:.1}\" y=\"{:.1}\">{}</text>", x + 26.0, y + 4.0, html_escape(&series.name));
+            let _ =
+                writeln!(svg, "<text x=\"{:.1}\" y=\"{:.1}\">{}</text>", x + 26.0, y + 4.0, html_escape(&series.name));
         }
         svg.push_str("</svg>\n");
         svg
@@ -231,9 +237,10 @@ impl Chart {
         if let Some(range) = self.y_range {
             return range;
         }
-        let ys = self.series.iter().flat_map(|s| {
-            s.points.iter().filter_map(|p| p.1).chain(s.band.iter().flat_map(|&(_, lo, hi)| [lo, hi]))
-        });
+        let ys = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().filter_map(|p| p.1).chain(s.band.iter().flat_map(|&(_, lo, hi)| [lo, hi])));
         let (lo, hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| (lo.min(y), hi.max(y)));
         let (lo, hi) = widen(lo, hi);
         let margin = 0.05 * (hi - lo);

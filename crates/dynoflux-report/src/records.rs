@@ -330,7 +330,10 @@ impl RawRecord {
                     return Err(fail(key, format!("is {x}, expected a finite number >= 0")));
                 }
                 Some(_) if !solved => {
-                    return Err(fail(key, format!("is set but the outcome is {:?} (unsolved runs keep it null)", self.outcome)));
+                    return Err(fail(
+                        key,
+                        format!("is set but the outcome is {:?} (unsolved runs keep it null)", self.outcome),
+                    ));
                 }
                 None if solved && key != "cost_first" => {
                     return Err(fail(key, "is null but the outcome is \"solved\"".to_owned()));

@@ -140,7 +140,11 @@ fn table_numbers_match_a_hand_computation() {
         ]
     );
     let markdown = grid.to_markdown();
-    assert!(markdown.contains("| 01 | unicycle1/empty | unicycle1 | 14.00 | 3.00 | **1.00 (4/4)** | **12.00** | **1.00** |"), "{markdown}");
+    assert!(
+        markdown
+            .contains("| 01 | unicycle1/empty | unicycle1 | 14.00 | 3.00 | **1.00 (4/4)** | **12.00** | **1.00** |"),
+        "{markdown}"
+    );
 
     let details = details_grid(&summary, style);
     let alpha_row: Vec<&str> = details.rows[0].iter().map(|c| c.text.as_str()).collect();
@@ -172,7 +176,8 @@ fn curves_match_a_hand_computation() {
     let alpha = &empty.configs[0];
     assert_eq!(alpha.config, "alpha");
     assert_eq!(alpha.success, [(1.0, 0.25), (2.0, 0.5), (3.0, 0.75), (6.0, 1.0)]);
-    let cost: Vec<(f64, f64, f64, f64, u32)> = alpha.cost.iter().map(|p| (p.t, p.median, p.q1, p.q3, p.solved)).collect();
+    let cost: Vec<(f64, f64, f64, f64, u32)> =
+        alpha.cost.iter().map(|p| (p.t, p.median, p.q1, p.q3, p.solved)).collect();
     assert_eq!(
         cost,
         [
@@ -247,8 +252,16 @@ fn comparison_ratios_on_two_fixed_files() {
     assert_eq!(rows[2].cost_ratio, None);
     assert_close(rows[2].sr_difference, 1.0);
     let markdown = dynoflux_report::compare::comparison_grid(&rows, TableStyle::default()).to_markdown();
-    assert!(markdown.contains("| unicycle1/empty | alpha | 1.00 | 0.50 | -0.50 | 2.00 | 1.00 | 0.500 | 20.00 | 15.00 | 0.750 |"), "{markdown}");
-    assert!(markdown.contains("| unicycle1/empty | beta | n/a | 1.00 | – | n/a | 0.50 | – | n/a | 12.00 | – |"), "{markdown}");
+    assert!(
+        markdown.contains(
+            "| unicycle1/empty | alpha | 1.00 | 0.50 | -0.50 | 2.00 | 1.00 | 0.500 | 20.00 | 15.00 | 0.750 |"
+        ),
+        "{markdown}"
+    );
+    assert!(
+        markdown.contains("| unicycle1/empty | beta | n/a | 1.00 | – | n/a | 0.50 | – | n/a | 12.00 | – |"),
+        "{markdown}"
+    );
 }
 
 /// tests/data/sweep.jsonl: alpha on unicycle1 with delta 0.3 (1 of 2 solved, t_1 2, c 12) and
@@ -290,7 +303,8 @@ fn the_html_page_and_the_svgs_are_written_and_well_formed() {
         assert!(written.contains(&out.join(name)), "{name} missing from {written:?}");
     }
     let svgs: Vec<&PathBuf> = written.iter().filter(|p| p.extension().is_some_and(|e| e == "svg")).collect();
-    for stem in ["plots/unicycle1_empty.cost.svg", "plots/unicycle1_wait.success.svg", "sweeps/unicycle1.delta.sr.svg"] {
+    for stem in ["plots/unicycle1_empty.cost.svg", "plots/unicycle1_wait.success.svg", "sweeps/unicycle1.delta.sr.svg"]
+    {
         assert!(svgs.contains(&&out.join(stem)), "{stem} missing from {svgs:?}");
     }
     for svg in &svgs {
