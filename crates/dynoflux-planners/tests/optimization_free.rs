@@ -156,14 +156,14 @@ fn kist_waits_in_the_wait_room_on_most_seeds() {
     let lib = library(&sc, 300);
     let mut planner = Kist::default();
     // Smaller batches than the paper's b = 1200 let the time window reach the
-    // gate's opening at 30 s within the test's iteration budget.
+    // gate's opening at 90 s within the test's iteration budget.
     planner.set_param("batch", 300.0).unwrap();
     let mut solved = 0;
     for seed in 0..10 {
         let out = first_solution(&planner, &sc, &lib, seed, 6000);
         assert_checked(&sc, &out);
         if let Some(best) = out.best() {
-            assert!(best.cost > 30.0, "the gate is closed until t = 30 s");
+            assert!(best.cost > 90.0, "the gate is closed until t = 90 s");
             solved += 1;
         }
     }

@@ -65,25 +65,41 @@ fn st_db_rrt_solves_the_empty_world() {
     assert_eq!(solved, 5);
 }
 
-#[test]
-fn st_db_rrt_waits_in_the_wait_room() {
+/// Solves the test wait room (gate closed until t = 90 s) with seeds 0..10,
+/// the brisk library and 6000 iterations; returns how many seeds succeeded.
+fn wait_room_successes(name: &str) -> usize {
     let sc = scenario("wait_room");
     let lib = brisk_library(&sc, 300);
-    let mut planner = make_planner("st-db-rrt").unwrap();
-    // Smaller batches than the paper's b = 1200 let the time window reach the
-    // gate's opening within the test's iteration budget.
-    planner.set_param("batch", 300.0).unwrap();
+    let mut planner = make_planner(name).unwrap();
+    if planner.params().specs().iter().any(|s| s.name == "batch") {
+        // Smaller batches than the paper's b = 1200 let the time window reach
+        // the gate's opening within the test's iteration budget.
+        planner.set_param("batch", 300.0).unwrap();
+    }
     let mut solved = 0;
     for seed in 0..10 {
         let out = run(planner.as_ref(), &sc, &lib, seed, 6000);
         assert_checked(&sc, &out);
         if let Some(best) = out.best() {
-            // The gate is closed until t = 30 s: any solution arrives after it.
-            assert!(best.cost > 30.0);
+            assert!(best.cost > 90.0, "{name}: the gate is closed until t = 90 s, cost {}", best.cost);
         }
         solved += (out.status == Status::Solved) as usize;
     }
-    assert_eq!(solved, 10, "ST-Db-RRT must solve the wait room with every seed");
+    solved
+}
+
+#[test]
+fn st_db_rrt_waits_in_the_wait_room() {
+    assert_eq!(wait_room_successes("st-db-rrt"), 10, "ST-Db-RRT must solve the wait room with every seed");
+}
+
+/// The paper's Remark 1: with duplicates pruned in state space, a state
+/// visited early blocks the same state later, so the forward tree saturates
+/// the room (about 1400 nodes here) before its branches are 90 s long.
+#[test]
+fn naive_db_rrt_fails_the_wait_room_on_most_seeds() {
+    let solved = wait_room_successes("naive-db-rrt");
+    assert!(solved <= 3, "Naive Db-RRT solved the wait room with {solved} of 10 seeds; Remark 1 predicts failure");
 }
 
 #[test]
