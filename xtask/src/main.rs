@@ -4,6 +4,7 @@
 
 mod bench;
 mod gen_primitives;
+mod report;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -24,6 +25,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Run a parameter sweep file with the release harness; records are tagged with the swept values.
     Sweep(sweep::SweepArgs),
+    /// Aggregate run records into Table II (Markdown, LaTeX, CSV), plots, pictures and one HTML page (polars).
+    Report(report::ReportArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -32,5 +35,6 @@ fn main() -> anyhow::Result<()> {
         Command::GenPrimitives(args) => gen_primitives::run(args),
         Command::Bench(args) => bench::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Report(args) => report::run(&args),
     }
 }

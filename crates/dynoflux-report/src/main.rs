@@ -1,0 +1,72 @@
+//! `dynoflux-report`: turns benchmark run records into Table II (Markdown on
+//! the terminal, LaTeX, CSV), plots, trajectory pictures, sweep and
+//! comparison views and one offline HTML page. `cargo xtask report` runs it.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use clap::Parser;
+use dynoflux_report::{ReportOptions, TableStyle, build_report, load_records};
+
+/// Aggregate run records (dynoflux-run/1 JSON Lines) into a report.
+///
+/// Prints Table II (per scenario and planner config: mean cost c and mean
+/// time to first solution t_1 over the successful runs, success rate sr with
+/// successes/runs; best values bold) and writes into the output folder:
+/// report.html (everything, opens offline), report.md, table2.md, table2.tex,
+/// summary.csv, plots/*.svg (cost and success over time per instance),
+/// pictures/*.svg (best solution per instance and config), sweeps/*.svg (when
+/// records carry tags). Records with the same run_id keep the last one; a
+/// cut-off last line is skipped with a warning.
+#[derive(Parser)]
+#[command(name = "dynoflux-report", version)]
+struct Args {
+    /// Record files (JSON Lines); shards and experiments are merged in this order.
+    #[arg(required = true, value_name = "RECORDS")]
+    records: Vec<PathBuf>,
+    /// Output folder [default: `report` beside the first record file].
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Baseline record files: adds t_1 and c ratios (new/old) and sr differences against them.
+    #[arg(long, num_args = 1.., value_name = "RECORDS")]
+    compare: Vec<PathBuf>,
+    /// Digits after the decimal point in the tables.
+    #[arg(long, default_value_t = 2)]
+    decimals: usize,
+    /// Config labels to show first, in this order (comma separated); the rest follow by name.
+    #[arg(long, value_delimiter = ',', value_name = "CONFIGS")]
+    configs: Vec<String>,
+    /// Do not draw trajectory pictures.
+    #[arg(long)]
+    no_pictures: bool,
+    /// Title of the HTML page and report.md.
+    #[arg(long, default_value = "DynoFluxBench report")]
+    title: String,
+}
+
+fn main() -> anyhow::Result<()> {
+    let args = Args::parse();
+    let records = load_records(&args.records)?;
+    let baseline = if args.compare.is_empty() { None } else { Some(load_records(&args.compare)?) };
+    let options = ReportOptions {
+        style: TableStyle { decimals: args.decimals },
+        config_order: args.configs,
+        pictures: !args.no_pictures,
+        title: args.title,
+    };
+    let report = build_report(records, baseline, &options)?;
+    for warning in &report.warnings {
+        eprintln!("warning: {warning}");
+    }
+    print!("{}", report.table2_markdown());
+    if let Some(comparison) = report.comparison_markdown() {
+        println!("\nComparison (new = {}, old = {}):\n", args.records[0].display(), args.compare[0].display());
+        print!("{comparison}");
+    }
+    let out = args.out.unwrap_or_else(|| {
+        args.records[0].parent().map_or_else(|| PathBuf::from("report"), |folder| folder.join("report"))
+    });
+    let written = report.write(&out).with_context(|| format!("writing the report into {}", out.display()))?;
+    println!("\nwrote {} files into {} (open {})", written.len(), out.display(), out.join("report.html").display());
+    Ok(())
+}

@@ -1,0 +1,192 @@
+//! The Table II aggregation: per (scenario, planner config) the success
+//! rate with its Wilson interval and the mean, median and quartiles of t_1
+//! and c over the successful runs, computed with polars lazy group-by.
+//!
+//! A failed run (any outcome but solved) counts in the number of runs and
+//! contributes nothing to t_1 and c: a cell without a successful run has
+//! empty metrics, never zeros. Quantiles use linear interpolation
+//! ([`crate::stats::quantile_linear`], polars' `QuantileMethod::Linear`).
+
+use polars::prelude::*;
+
+use crate::error::ReportError;
+use crate::records::RunRecord;
+use crate::stats::{Z_95, wilson_interval};
+
+/// Location statistics of one metric over the successful runs of a cell [s].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Metric {
+    /// The mean (the paper's number).
+    pub mean: Option<f64>,
+    /// The median.
+    pub median: Option<f64>,
+    /// The first quartile (0.25-quantile).
+    pub q1: Option<f64>,
+    /// The third quartile (0.75-quantile).
+    pub q3: Option<f64>,
+}
+
+impl Metric {
+    /// The inter-quartile range `q3 - q1` [s].
+    pub fn iqr(&self) -> Option<f64> {
+        Some(self.q3? - self.q1?)
+    }
+}
+
+/// The numbers of one (scenario, planner config) cell of Table II.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellSummary {
+    /// The scenario id (the row).
+    pub scenario: String,
+    /// The robot model of the scenario.
+    pub robot: String,
+    /// The planner configuration label (the column group).
+    pub config: String,
+    /// The planner of the configuration.
+    pub planner: String,
+    /// The number of runs (after removing duplicates).
+    pub runs: u32,
+    /// The number of solved runs.
+    pub successes: u32,
+    /// The success rate `successes / runs`.
+    pub sr: f64,
+    /// The Wilson 95 % interval `(low, high)` of the success rate.
+    pub sr_interval: (f64, f64),
+    /// Time to the first solution t_1 [s] over the solved runs.
+    pub t_first: Metric,
+    /// Best cost at the end of the run c [s] over the solved runs.
+    pub cost: Metric,
+}
+
+/// All cells, with the row and column order of the table.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Summary {
+    /// The cells, sorted by scenario and then config.
+    pub cells: Vec<CellSummary>,
+    /// The scenario ids in table order (sorted, so that robots group together).
+    pub scenarios: Vec<String>,
+    /// The config labels in column order.
+    pub configs: Vec<String>,
+}
+
+impl Summary {
+    /// The cell of `scenario` and `config`, if any run exists for it.
+    pub fn cell(&self, scenario: &str, config: &str) -> Option<&CellSummary> {
+        self.cells.iter().find(|c| c.scenario == scenario && c.config == config)
+    }
+
+    /// The robot of `scenario` (empty if unknown).
+    pub fn robot_of(&self, scenario: &str) -> &str {
+        self.cells.iter().find(|c| c.scenario == scenario).map_or("", |c| c.robot.as_str())
+    }
+}
+
+/// Aggregates the runs; `config_order` lists configs to show first, in that
+/// order (the others follow sorted by name).
+pub fn summarize(records: &[RunRecord], config_order: &[String]) -> Result<Summary, ReportError> {
+    let frame = runs_frame(records)?;
+    let solved = col("solved");
+    let mut aggregations = vec![
+        len().cast(DataType::UInt32).alias("runs"),
+        solved.clone().cast(DataType::UInt32).sum().alias("successes"),
+        col("robot").first().alias("robot"),
+        col("planner").first().alias("planner"),
+    ];
+    for (column, prefix) in [("t_first", "t1"), ("cost_best", "c")] {
+        let values = col(column).filter(solved.clone());
+        aggregations.extend([
+            values.clone().mean().alias(format!("{prefix}_mean")),
+            values.clone().median().alias(format!("{prefix}_median")),
+            values.clone().quantile(lit(0.25), QuantileMethod::Linear).alias(format!("{prefix}_q1")),
+            values.quantile(lit(0.75), QuantileMethod::Linear).alias(format!("{prefix}_q3")),
+        ]);
+    }
+    let table = frame
+        .lazy()
+        .group_by([col("scenario"), col("config")])
+        .agg(aggregations)
+        .sort(["scenario", "config"], SortMultipleOptions::default())
+        .collect()?;
+
+    let scenario = str_column(&table, "scenario")?;
+    let config = str_column(&table, "config")?;
+    let robot = str_column(&table, "robot")?;
+    let planner = str_column(&table, "planner")?;
+    let runs = u32_column(&table, "runs")?;
+    let successes = u32_column(&table, "successes")?;
+    let metric = |prefix: &str| -> Result<Vec<Metric>, ReportError> {
+        let mean = f64_column(&table, &format!("{prefix}_mean"))?;
+        let median = f64_column(&table, &format!("{prefix}_median"))?;
+        let q1 = f64_column(&table, &format!("{prefix}_q1"))?;
+        let q3 = f64_column(&table, &format!("{prefix}_q3"))?;
+        Ok((0..mean.len()).map(|i| Metric { mean: mean[i], median: median[i], q1: q1[i], q3: q3[i] }).collect())
+    };
+    let t_first = metric("t1")?;
+    let cost = metric("c")?;
+
+    let mut cells = Vec::with_capacity(table.height());
+    for i in 0..table.height() {
+        let (runs, successes) = (runs[i], successes[i]);
+        cells.push(CellSummary {
+            scenario: scenario[i].clone(),
+            robot: robot[i].clone(),
+            config: config[i].clone(),
+            planner: planner[i].clone(),
+            runs,
+            successes,
+            sr: f64::from(successes) / f64::from(runs),
+            sr_interval: wilson_interval(successes, runs, Z_95).unwrap_or((0.0, 1.0)),
+            t_first: t_first[i],
+            cost: cost[i],
+        });
+    }
+    let mut scenarios: Vec<String> = cells.iter().map(|c| c.scenario.clone()).collect();
+    scenarios.dedup();
+    let configs = order_configs(cells.iter().map(|c| c.config.as_str()), config_order);
+    Ok(Summary { cells, scenarios, configs })
+}
+
+/// The distinct configs: those named in `preferred` first (in that order),
+/// then the rest sorted by name.
+pub(crate) fn order_configs<'a>(configs: impl Iterator<Item = &'a str>, preferred: &[String]) -> Vec<String> {
+    let mut rest: Vec<String> = configs.map(str::to_owned).collect();
+    rest.sort();
+    rest.dedup();
+    let mut ordered: Vec<String> = preferred.iter().filter(|p| rest.contains(p)).cloned().collect();
+    ordered.dedup();
+    rest.retain(|c| !ordered.contains(c));
+    ordered.extend(rest);
+    ordered
+}
+
+/// One row per run: the columns the aggregations read.
+pub(crate) fn runs_frame(records: &[RunRecord]) -> Result<DataFrame, ReportError> {
+    let text = |name: &str, get: fn(&RunRecord) -> &str| {
+        Column::new(name.into(), records.iter().map(get).collect::<Vec<&str>>())
+    };
+    let frame = DataFrame::new_infer_height(vec![
+        text("scenario", |r| &r.scenario),
+        text("robot", |r| &r.robot),
+        text("planner", |r| &r.planner),
+        text("config", |r| &r.config),
+        Column::new("solved".into(), records.iter().map(RunRecord::solved).collect::<Vec<bool>>()),
+        Column::new("t_first".into(), records.iter().map(|r| r.t_first).collect::<Vec<Option<f64>>>()),
+        Column::new("cost_best".into(), records.iter().map(|r| r.cost_best).collect::<Vec<Option<f64>>>()),
+    ])?;
+    Ok(frame)
+}
+
+pub(crate) fn str_column(frame: &DataFrame, name: &str) -> Result<Vec<String>, ReportError> {
+    let column = frame.column(name)?.cast(&DataType::String)?;
+    Ok(column.str()?.iter().map(|v| v.unwrap_or_default().to_owned()).collect())
+}
+
+pub(crate) fn u32_column(frame: &DataFrame, name: &str) -> Result<Vec<u32>, ReportError> {
+    let column = frame.column(name)?.cast(&DataType::UInt32)?;
+    Ok(column.u32()?.iter().map(Option::unwrap_or_default).collect())
+}
+
+pub(crate) fn f64_column(frame: &DataFrame, name: &str) -> Result<Vec<Option<f64>>, ReportError> {
+    let column = frame.column(name)?.cast(&DataType::Float64)?;
+    Ok(column.f64()?.iter().collect())
+}
