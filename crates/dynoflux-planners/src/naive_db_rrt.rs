@@ -192,12 +192,6 @@ impl Planner for NaiveDbRrt {
                 break;
             }
         }
-        stats.iterations = iterations;
-        stats.forward_nodes = fwd.len() as u64;
-        stats.reverse_nodes = rev.len() as u64;
-        stats.search_time = started.elapsed().as_secs_f64() - stats.optimization_time;
-        outcome.status = if outcome.solutions.is_empty() { Status::NoSolution } else { Status::Solved };
-        outcome.stats = stats;
-        outcome
+        outcome.finish(stats, started, iterations, fwd.len(), rev.len())
     }
 }

@@ -100,6 +100,28 @@ impl Outcome {
         Self { status, solutions: Vec::new(), trace: Vec::new(), stats }
     }
 
+    /// Closes a run that searched: stores `stats` with the end-of-run
+    /// counters filled in (iterations, tree sizes, search time = wall time
+    /// since `started` minus the optimisation time) and sets the status from
+    /// the solutions. Shared by all planners so that the counters mean the
+    /// same everywhere.
+    pub(crate) fn finish(
+        mut self,
+        mut stats: Stats,
+        started: std::time::Instant,
+        iterations: u64,
+        forward_nodes: usize,
+        reverse_nodes: usize,
+    ) -> Self {
+        stats.iterations = iterations;
+        stats.forward_nodes = forward_nodes as u64;
+        stats.reverse_nodes = reverse_nodes as u64;
+        stats.search_time = started.elapsed().as_secs_f64() - stats.optimization_time;
+        self.status = if self.solutions.is_empty() { Status::NoSolution } else { Status::Solved };
+        self.stats = stats;
+        self
+    }
+
     /// The first solution's wall time [s] (t_1).
     pub fn time_to_first(&self) -> Option<f64> {
         self.solutions.first().map(|s| s.found_at)

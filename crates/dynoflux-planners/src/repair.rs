@@ -13,6 +13,7 @@ use dynoflux_scenario::{Scenario, Trajectory};
 use crate::expand::applied_states;
 use crate::library::MotionLibrary;
 use crate::outcome::{Solution, Stats};
+use crate::termination::Termination;
 use crate::tree::{Edge, SpaceTimeTree};
 
 /// The collision world as the DDP's distance field: the signed distance of
@@ -54,6 +55,34 @@ impl Guess {
     }
 }
 
+/// The motion on the edge into `child`, in forward time: its states (the
+/// first included, `(n + 1) * nx`), its controls (`n * nu`) and the jump in
+/// steps that joins it to the parent node (before the motion in a forward
+/// tree, after it in a reverse tree; 0 for rollouts). `motion_start` is the
+/// state a rollout edge starts from: the parent in a forward tree, the child
+/// in a reverse tree.
+fn edge_motion(
+    model: &dyn Dynamics,
+    library: &MotionLibrary<'_>,
+    tree: &SpaceTimeTree,
+    child: u32,
+    motion_start: &[f64],
+) -> (Vec<f64>, Vec<f64>, usize) {
+    match &tree.nodes[child as usize].edge {
+        Edge::Primitive { index, offset, jump_steps } => {
+            let states = applied_states(model, library, *index, offset);
+            let controls = library.set.primitives[*index as usize].controls().to_vec();
+            (states, controls, *jump_steps as usize)
+        }
+        Edge::Rollout { start, len } => {
+            let nu = model.nu();
+            let controls = tree.controls[*start as usize..*start as usize + *len as usize * nu].to_vec();
+            (model.rollout(motion_start, &controls), controls, 0)
+        }
+        Edge::Root => unreachable!("only roots have no parent"),
+    }
+}
+
 /// Appends the forward branch root -> `node` of `tree` to `guess` (the root's
 /// state first if `guess` is empty).
 pub fn push_forward_branch(
@@ -71,24 +100,10 @@ pub fn push_forward_branch(
     }
     for w in ids.windows(2) {
         let (p, c) = (w[0], w[1]);
-        match &tree.nodes[c as usize].edge {
-            Edge::Primitive { index, offset, jump_steps } => {
-                let applied = applied_states(model, library, *index, offset);
-                let n = applied.len() / nx - 1;
-                guess.push_interpolated(model, tree.q(p), &applied[..nx], *jump_steps as usize);
-                guess.states.extend_from_slice(&applied[nx..]);
-                guess.controls.extend_from_slice(library.set.primitives[*index as usize].controls());
-                debug_assert_eq!(n, library.set.primitives[*index as usize].n_steps());
-            }
-            Edge::Rollout { start, len } => {
-                let nu = model.nu();
-                let controls = &tree.controls[*start as usize..*start as usize + *len as usize * nu];
-                let states = model.rollout(tree.q(p), controls);
-                guess.states.extend_from_slice(&states[nx..]);
-                guess.controls.extend_from_slice(controls);
-            }
-            Edge::Root => unreachable!("only roots have no parent"),
-        }
+        let (states, controls, jump) = edge_motion(model, library, tree, c, tree.q(p));
+        guess.push_interpolated(model, tree.q(p), &states[..nx], jump);
+        guess.states.extend_from_slice(&states[nx..]);
+        guess.controls.extend_from_slice(&controls);
     }
 }
 
@@ -105,23 +120,10 @@ pub fn push_reverse_branch(
     let ids = tree.branch(node);
     for w in ids.windows(2) {
         let (c, p) = (w[0], w[1]);
-        match &tree.nodes[c as usize].edge {
-            Edge::Primitive { index, offset, jump_steps } => {
-                let applied = applied_states(model, library, *index, offset);
-                let n = applied.len() / nx - 1;
-                guess.states.extend_from_slice(&applied[nx..]);
-                guess.controls.extend_from_slice(library.set.primitives[*index as usize].controls());
-                guess.push_interpolated(model, &applied[n * nx..], tree.q(p), *jump_steps as usize);
-            }
-            Edge::Rollout { start, len } => {
-                let nu = model.nu();
-                let controls = &tree.controls[*start as usize..*start as usize + *len as usize * nu];
-                let states = model.rollout(tree.q(c), controls);
-                guess.states.extend_from_slice(&states[nx..]);
-                guess.controls.extend_from_slice(controls);
-            }
-            Edge::Root => unreachable!("only roots have no parent"),
-        }
+        let (states, controls, jump) = edge_motion(model, library, tree, c, tree.q(c));
+        guess.states.extend_from_slice(&states[nx..]);
+        guess.controls.extend_from_slice(&controls);
+        guess.push_interpolated(model, &states[states.len() - nx..], tree.q(p), jump);
     }
 }
 
@@ -197,11 +199,23 @@ pub fn repair(
     checked_solution(scenario, model, &sol.controls, started.elapsed().as_secs_f64(), stats)
 }
 
+/// How much work the time-scaling of one solution may do.
+#[derive(Clone, Copy, Debug)]
+pub struct ShortenBudget<'a> {
+    /// DDP iterations per repair.
+    pub ddp_max_iter: usize,
+    /// Most repairs (rounds).
+    pub max_rounds: usize,
+    /// The run's termination: no round starts after its wall-clock limit.
+    pub termination: &'a Termination,
+}
+
 /// Time-scaling of a checked solution: resamples its states onto a grid of
 /// `floor(f * K)` steps (the same path, traversed faster), repairs that guess
 /// with the DDP and keeps it if the checker accepts it. Tries `f = 0.9` and
-/// continues from each success (at most `max_rounds` repairs), stopping at
-/// the first failure. Returns the improved solutions, cheapest last.
+/// continues from each success (at most `budget.max_rounds` repairs, none
+/// started after the run's time limit), stopping at the first failure.
+/// Returns the improved solutions, cheapest last.
 ///
 /// This is a cheap stand-in for the free-time trajectory optimisation of
 /// planners.md section 5: the DDP's grid stays fixed within a solve, only
@@ -210,14 +224,16 @@ pub fn shorten(
     scenario: &Scenario,
     model: &dyn Dynamics,
     solution: &Solution,
-    max_iter: usize,
-    max_rounds: usize,
+    budget: &ShortenBudget<'_>,
     started: Instant,
     stats: &mut Stats,
 ) -> Vec<Solution> {
     let (nx, nu) = (model.nx(), model.nu());
     let mut out: Vec<Solution> = Vec::new();
-    for _ in 0..max_rounds {
+    for _ in 0..budget.max_rounds {
+        if budget.termination.time_is_up(started) {
+            break;
+        }
         let current = out.last().unwrap_or(solution);
         let k = current.controls.len() / nu;
         let k_new = (0.9 * k as f64).floor() as usize;
@@ -241,7 +257,7 @@ pub fn shorten(
                 guess.controls.extend_from_slice(&current.controls[i * nu..(i + 1) * nu]);
             }
         }
-        match repair(scenario, model, &guess, max_iter, started, stats) {
+        match repair(scenario, model, &guess, budget.ddp_max_iter, started, stats) {
             Some(s) if s.cost < current.cost - 1e-9 => out.push(s),
             _ => break,
         }

@@ -7,7 +7,10 @@
 //! A batch of `b` samples is drawn inside the current bounds; when the batch
 //! is exhausted the upper bound grows by `f`. After a solution the expansion
 //! stops and the upper bound becomes the best arrival time, so only samples
-//! that could improve it are drawn.
+//! that could improve it are drawn. An optional horizon caps the upper bound
+//! (the paper's remedy for unbounded time: without it, a run that finds
+//! nothing grows the window by `f` per batch to absurd times, 1.7^30 times
+//! the start after 30 batches).
 
 use dynoflux_dynamics::Dynamics;
 use dynoflux_dynamics::random::uniform;
@@ -24,6 +27,8 @@ pub struct TimeWindow {
     pub batch: u64,
     /// Growth factor `f` of the upper bound per batch.
     pub factor: f64,
+    /// Largest upper bound [s] the expansion may reach (infinite: no cap).
+    pub horizon: f64,
     drawn: u64,
     solved: bool,
     grown: u64,
@@ -42,7 +47,24 @@ impl TimeWindow {
     /// The initial window for a start-goal pair.
     pub fn new(model: &dyn Dynamics, start: &[f64], goal: &[f64], batch: u64, factor: f64) -> Self {
         let lower = model.lower_bound_time(start, goal);
-        Self { lower, upper: factor * lower.max(1.0), batch: batch.max(1), factor, drawn: 0, solved: false, grown: 0 }
+        Self {
+            lower,
+            upper: factor * lower.max(1.0),
+            batch: batch.max(1),
+            factor,
+            horizon: f64::INFINITY,
+            drawn: 0,
+            solved: false,
+            grown: 0,
+        }
+    }
+
+    /// The same window with its expansion capped at `horizon` [s] (never
+    /// below the lower bound, so the window is never empty).
+    pub fn with_horizon(mut self, horizon: f64) -> Self {
+        self.horizon = horizon.max(self.lower);
+        self.upper = self.upper.min(self.horizon);
+        self
     }
 
     /// Whether a solution has fixed the window.
@@ -63,13 +85,13 @@ impl TimeWindow {
     }
 
     /// Counts one sample; returns `Some((old, new))` upper bounds when the
-    /// batch is exhausted and the window grew.
+    /// batch is exhausted and the window grew (not at the horizon).
     pub fn count_sample(&mut self) -> Option<(f64, f64)> {
         self.drawn += 1;
-        if !self.solved && self.drawn >= self.batch {
+        if !self.solved && self.drawn >= self.batch && self.upper < self.horizon {
             self.drawn = 0;
             let old = self.upper;
-            self.upper *= self.factor;
+            self.upper = (self.upper * self.factor).min(self.horizon);
             self.grown += 1;
             return Some((old, self.upper));
         }
@@ -139,5 +161,24 @@ mod tests {
         for _ in 0..200 {
             assert_eq!(w.count_sample(), None, "no growth after a solution");
         }
+    }
+
+    #[test]
+    fn the_horizon_caps_the_expansion() {
+        let m = RobotKind::Unicycle1.model();
+        let (start, goal) = ([0.0, 0.0, 0.0], [4.0, 0.0, 0.0]);
+        let mut w = TimeWindow::new(m.as_ref(), &start, &goal, 1, 1.7).with_horizon(30.0);
+        let mut growths = Vec::new();
+        for _ in 0..100 {
+            growths.extend(w.count_sample());
+        }
+        // 13.6 -> 23.12 -> 30 (capped), then no more growth.
+        assert_eq!(growths.len(), 2, "{growths:?}");
+        assert!((growths[0].1 - 23.12).abs() < 1e-9);
+        assert_eq!(growths[1], (growths[0].1, 30.0));
+        assert_eq!(w.upper, 30.0);
+        // A horizon below t_lb(start, goal) = 8 s leaves the window [8, 8].
+        let w = TimeWindow::new(m.as_ref(), &start, &goal, 1, 1.7).with_horizon(5.0);
+        assert_eq!((w.lower, w.upper), (8.0, 8.0));
     }
 }

@@ -10,10 +10,18 @@
 //! tree branch), repair it with the DDP on the fixed grid and keep it if the
 //! checker accepts it; unless the run stops at the first solution, the new
 //! solution is then time-scaled (`repair::shorten`: the same path on a 10 %
-//! shorter grid, repaired and checked, repeated while it succeeds). The trees alternate every iteration. Goal roots (the
-//! goal state at grid times in the current window, free at that time) are
-//! added at the start, whenever the window grows, and after each solution
-//! (then below its arrival time, so that cheaper solutions can be found).
+//! shorter grid, repaired and checked, repeated while it succeeds, none
+//! started after the time limit). The trees alternate every iteration. Goal
+//! roots (the goal state at grid times in the current window, free at that
+//! time) are added at the start, whenever the window grows, and after each
+//! solution (then below its arrival time, so that cheaper solutions can be
+//! found).
+//!
+//! The window stops growing at `horizon` (300 s by default). The gap between
+//! the trees is filled by interpolation over the steps between the two
+//! nodes' times, so without a cap a run that finds nothing for a while
+//! connects nodes millions of steps apart and hands that guess to the DDP:
+//! under load such runs overran their time limit by 20 s and more.
 
 use std::collections::HashSet;
 use std::time::Instant;
@@ -25,7 +33,7 @@ use crate::expand::{ExpandContext, Policy, connect, expand};
 use crate::outcome::{Outcome, Stats, Status};
 use crate::params::{ParamError, ParamSpec, ParamValues};
 use crate::planner::{Planner, Problem};
-use crate::repair::{assemble, repair, shorten};
+use crate::repair::{ShortenBudget, assemble, repair, shorten};
 use crate::sampler::TimeWindow;
 use crate::termination::Termination;
 use crate::tree::{Edge, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
@@ -103,6 +111,16 @@ pub const ST_DB_RRT_PARAMS: &[ParamSpec] = &[
         max: 1000.0,
         integer: true,
         doc: "DDP iterations per repair",
+    },
+    ParamSpec {
+        name: "horizon",
+        unit: "s",
+        default: 300.0,
+        min: 1.0,
+        max: 1e6,
+        integer: false,
+        doc: "latest arrival time searched: the goal window stops growing there, which also bounds the \
+              length of every DDP guess (5 times the longest best cost of the suite)",
     },
     ParamSpec {
         name: "shorten_rounds",
@@ -190,7 +208,8 @@ impl Planner for StDbRrt {
         let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, nx);
         let _ = fwd.add(problem.start(), 0, None, Edge::Root);
         let mut window =
-            TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"));
+            TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"))
+                .with_horizon(p.get("horizon"));
         let n_roots = p.get("goal_roots") as usize;
         add_goal_roots(problem, &mut rev, window.lower, window.upper, n_roots, rng);
 
@@ -246,8 +265,12 @@ impl Planner for StDbRrt {
             {
                 let mut found = vec![sol];
                 if !termination.stops_at_first_solution() {
-                    let rounds = p.get("shorten_rounds") as usize;
-                    found.extend(shorten(problem.scenario, model, &found[0], max_iter, rounds, started, &mut stats));
+                    let budget = ShortenBudget {
+                        ddp_max_iter: max_iter,
+                        max_rounds: p.get("shorten_rounds") as usize,
+                        termination,
+                    };
+                    found.extend(shorten(problem.scenario, model, &found[0], &budget, started, &mut stats));
                 }
                 for sol in found {
                     best_steps = Some((sol.cost / dt).round() as i64);
@@ -259,12 +282,6 @@ impl Planner for StDbRrt {
                 }
             }
         }
-        stats.iterations = iterations;
-        stats.forward_nodes = fwd.len() as u64;
-        stats.reverse_nodes = rev.len() as u64;
-        stats.search_time = started.elapsed().as_secs_f64() - stats.optimization_time;
-        outcome.status = if outcome.solutions.is_empty() { Status::NoSolution } else { Status::Solved };
-        outcome.stats = stats;
-        outcome
+        outcome.finish(stats, started, iterations, fwd.len(), rev.len())
     }
 }

@@ -398,12 +398,7 @@ impl StGbrrt {
                 }
             }
         }
-        stats.iterations = iterations;
-        stats.forward_nodes = fwd.len() as u64;
-        stats.reverse_nodes = rev.len() as u64;
-        stats.search_time = started.elapsed().as_secs_f64();
-        outcome.status = if outcome.solutions.is_empty() { Status::NoSolution } else { Status::Solved };
-        outcome.stats = stats;
+        let outcome = outcome.finish(stats, started, iterations, fwd.len(), rev.len());
         (outcome, Some(GrownTrees { forward: fwd, reverse: rev }))
     }
 }

@@ -70,7 +70,12 @@ impl Termination {
     pub fn should_stop(&self, started: Instant, iterations: u64, solutions: usize) -> bool {
         (self.first_solution && solutions > 0)
             || self.iteration_limit.is_some_and(|n| iterations >= n)
-            || self.time_limit.is_some_and(|l| started.elapsed() >= l)
+            || self.time_is_up(started)
+    }
+
+    /// Whether the wall-clock limit of a run that started at `started` has passed.
+    pub fn time_is_up(&self, started: Instant) -> bool {
+        self.time_limit.is_some_and(|l| started.elapsed() >= l)
     }
 
     /// Time left before the wall-clock limit (`None`: unlimited).

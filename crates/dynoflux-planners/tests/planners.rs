@@ -140,3 +140,21 @@ fn anytime_solutions_get_cheaper_and_all_pass_the_checker() {
     // (tolerance 0.3 in d_Q is at most 0.6 s of driving at 0.5 m/s).
     assert!(out.best_cost().unwrap() >= sc.model().lower_bound_time(sc.start(), sc.goal()) - 0.6);
 }
+
+/// The horizon caps the goal window: with the wait room's gate closed until
+/// 90 s, a 60 s horizon leaves no reachable arrival time (every goal root and
+/// sample lies before 60 s), while the default 300 s solves every seed
+/// (`st_db_rrt_waits_in_the_wait_room`).
+#[test]
+fn st_db_rrt_searches_no_later_than_its_horizon() {
+    let sc = scenario("wait_room");
+    let lib = brisk_library(&sc, 300);
+    let mut planner = make_planner("st-db-rrt").unwrap();
+    planner.set_param("batch", 300.0).unwrap();
+    planner.set_param("horizon", 60.0).unwrap();
+    for seed in 0..3 {
+        let out = run(planner.as_ref(), &sc, &lib, seed, 6000);
+        assert_eq!(out.status, Status::NoSolution, "seed {seed}: a solution arrived before the gate opened?");
+        assert_eq!(out.stats.iterations, 6000);
+    }
+}
