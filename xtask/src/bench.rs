@@ -18,13 +18,24 @@ pub struct BenchArgs {
     /// 2 cores), `paper` (25 instances, 20 runs of 180 s) or a profile file.
     #[arg(long, default_value = "quick")]
     profile: String,
+    #[command(flatten)]
+    overrides: RunOverrides,
+    /// Further `dynoflux-bench run` options after `--`, e.g. `-- --retry-errors --dry-run`.
+    #[arg(last = true, value_name = "RUN_OPTIONS")]
+    extra: Vec<String>,
+}
+
+/// The matrix and execution overrides shared by `cargo xtask bench` and
+/// `cargo xtask sweep`; unset ones keep the profile's or sweep file's value.
+#[derive(clap::Args)]
+pub struct RunOverrides {
     /// Planner names or configuration labels, comma-separated.
     #[arg(long)]
     planners: Option<String>,
     /// Scenario globs or names (`unicycle1/wait`), comma-separated.
     #[arg(long)]
     scenarios: Option<String>,
-    /// Runs per (scenario, planner): seeds 0..N.
+    /// Runs per (scenario, configuration): seeds 0..N.
     #[arg(long)]
     runs: Option<u64>,
     /// Wall-clock limit per run [s].
@@ -36,39 +47,45 @@ pub struct BenchArgs {
     /// Run only shard k of N (`--shard 2/8`), e.g. one Slurm array task.
     #[arg(long)]
     shard: Option<String>,
-    /// Experiment name (default: the profile's); results go to results/<experiment>/.
+    /// Experiment name (default: the profile's or sweep file's `name`); results go to results/<experiment>/.
     #[arg(long)]
     experiment: Option<String>,
     /// Output folder (default: results/<experiment> in the repository).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Further `dynoflux-bench run` options after `--`, e.g. `-- --retry-errors --dry-run`.
-    #[arg(last = true, value_name = "RUN_OPTIONS")]
-    extra: Vec<String>,
+}
+
+impl RunOverrides {
+    /// Appends the set overrides to `argv` as `dynoflux-bench` options.
+    pub fn push_to(&self, argv: &mut Vec<OsString>) {
+        let mut opt = |name: &str, value: Option<OsString>| {
+            if let Some(v) = value {
+                argv.push(format!("--{name}").into());
+                argv.push(v);
+            }
+        };
+        opt("planners", self.planners.clone().map(Into::into));
+        opt("scenarios", self.scenarios.clone().map(Into::into));
+        opt("runs", self.runs.map(|v| v.to_string().into()));
+        opt("time-limit", self.time_limit.map(|v| v.to_string().into()));
+        opt("jobs", self.jobs.map(|v| v.to_string().into()));
+        opt("shard", self.shard.clone().map(Into::into));
+        opt("experiment", self.experiment.clone().map(Into::into));
+        opt("out", self.out.clone().map(Into::into));
+    }
 }
 
 /// Builds the harness and runs `dynoflux-bench run` with `args`.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    run_harness(harness_argv(args))
+}
+
+/// The `dynoflux-bench run` arguments for `args` (without `--root`).
+fn harness_argv(args: &BenchArgs) -> Vec<OsString> {
     let mut argv: Vec<OsString> = vec!["run".into(), "--profile".into(), args.profile.clone().into()];
-    let mut opt = |name: &str, value: Option<String>| {
-        if let Some(v) = value {
-            argv.push(format!("--{name}").into());
-            argv.push(v.into());
-        }
-    };
-    opt("planners", args.planners.clone());
-    opt("scenarios", args.scenarios.clone());
-    opt("runs", args.runs.map(|v| v.to_string()));
-    opt("time-limit", args.time_limit.map(|v| v.to_string()));
-    opt("jobs", args.jobs.map(|v| v.to_string()));
-    opt("shard", args.shard.clone());
-    opt("experiment", args.experiment.clone());
-    if let Some(out) = &args.out {
-        argv.push("--out".into());
-        argv.push(out.clone().into());
-    }
+    args.overrides.push_to(&mut argv);
     argv.extend(args.extra.iter().map(OsString::from));
-    run_harness(argv)
+    argv
 }
 
 /// Builds `dynoflux-bench` in release mode and runs it with `argv` plus
@@ -116,4 +133,49 @@ fn build_harness(root: &Path) -> anyhow::Result<PathBuf> {
 /// The repository root (the folder above `xtask/`).
 fn repo_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."))
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        bench: BenchArgs,
+    }
+
+    fn argv(line: &[&str]) -> Vec<String> {
+        let cli = Cli::try_parse_from(std::iter::once("bench").chain(line.iter().copied())).unwrap();
+        harness_argv(&cli.bench).into_iter().map(|a| a.to_string_lossy().into_owned()).collect()
+    }
+
+    #[test]
+    fn only_the_set_overrides_reach_the_harness_in_a_fixed_order() {
+        assert_eq!(argv(&[]), ["run", "--profile", "quick"]);
+        assert_eq!(
+            argv(&["--out", "o", "--runs", "3", "--profile", "paper", "--time-limit", "2.5", "--", "--dry-run"]),
+            ["run", "--profile", "paper", "--runs", "3", "--time-limit", "2.5", "--out", "o", "--dry-run"]
+        );
+        assert_eq!(
+            argv(&["--planners", "kist", "--scenarios", "u/*", "--jobs", "1", "--shard", "2/4", "--experiment", "e"]),
+            [
+                "run",
+                "--profile",
+                "quick",
+                "--planners",
+                "kist",
+                "--scenarios",
+                "u/*",
+                "--jobs",
+                "1",
+                "--shard",
+                "2/4",
+                "--experiment",
+                "e"
+            ]
+        );
+    }
 }
