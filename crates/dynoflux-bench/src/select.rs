@@ -2,9 +2,10 @@
 //!
 //! A pattern is a `/`-separated path whose segments may hold `*` (any run of
 //! characters but `/`) and `?` (one character); a segment `**` matches any
-//! number of folders. A pattern without wildcards and without the `.toml`
-//! extension is a scenario name: `unicycle1/wait` means
-//! `scenarios/unicycle1/wait.toml`. Matches are sorted; hidden files and
+//! number of folders. A pattern without the `.toml` extension is a scenario
+//! name, wildcards allowed: `unicycle1/wait` means
+//! `scenarios/unicycle1/wait.toml`, `unicycle1/*` every unicycle1 instance
+//! and `*/wait` both wait rooms. Matches are sorted; hidden files and
 //! folders (leading `.`) are skipped by wildcards.
 
 use std::path::Path;
@@ -38,11 +39,11 @@ pub fn select_files(root: &Path, patterns: &[String], origin: &str, key: &str) -
     Ok(out)
 }
 
-/// `unicycle1/wait` -> `scenarios/unicycle1/wait.toml`; anything with a
-/// wildcard or a `.toml` ending stays as it is.
+/// `unicycle1/wait` -> `scenarios/unicycle1/wait.toml`, `unicycle1/*` ->
+/// `scenarios/unicycle1/*.toml`; a path with a `.toml` ending stays as it is.
 fn normalize_pattern(p: &str) -> String {
     let p = p.trim().trim_start_matches("./");
-    if p.contains(['*', '?']) || p.ends_with(".toml") { p.to_owned() } else { format!("scenarios/{p}.toml") }
+    if p.ends_with(".toml") { p.to_owned() } else { format!("scenarios/{p}.toml") }
 }
 
 fn walk(dir: &Path, rel: &str, segments: &[&str], out: &mut Vec<String>) {
@@ -150,8 +151,11 @@ mod tests {
         assert_eq!(got, vec!["scenarios/u1/a.toml", "scenarios/u2/a.toml", "scenarios/u1/b.toml"]);
         let all = select_files(&root, &["scenarios/**/*.toml".to_owned()], "p.toml", "scenarios").unwrap();
         assert_eq!(all.len(), 3);
+        // Names take wildcards too, and match scenario files only (not witnesses).
+        let u2 = select_files(&root, &["u2/*".to_owned(), "*/b".to_owned()], "p.toml", "scenarios").unwrap();
+        assert_eq!(u2, vec!["scenarios/u2/a.toml", "scenarios/u1/b.toml"]);
         let e = select_files(&root, &["nope/*".to_owned()], "p.toml", "scenarios").unwrap_err();
-        assert!(e.to_string().starts_with("p.toml: scenarios[0]: `nope/*` matches no file"), "{e}");
+        assert!(e.to_string().starts_with("p.toml: scenarios[0]: `scenarios/nope/*.toml` matches no file"), "{e}");
         std::fs::remove_dir_all(&root).unwrap();
     }
 }

@@ -239,7 +239,9 @@ fn a_panicking_or_hanging_planner_is_an_error_and_the_rest_complete() {
             .replace("time_limit = 30.0", "time_limit = 0.3")
             .replace("runs = 2", "runs = 1"),
     );
-    let stdout = fx.bench_ok(&["run", "--profile", profile.to_str().unwrap(), "--grace", "0.5", "--long"]);
+    // The grace must cover a debug worker's start-up on a loaded machine, or
+    // the panicking run is killed before it panics (seen with 0.5 s).
+    let stdout = fx.bench_ok(&["run", "--profile", profile.to_str().unwrap(), "--grace", "5", "--long"]);
     let records = fx.records("results/tiny/records.jsonl");
     assert_eq!(records.len(), 6);
     for r in &records {
