@@ -57,7 +57,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::expand::{ExpandContext, Policy, expand};
 use crate::outcome::{Outcome, Stats, Status};
-use crate::params::{ParamError, ParamSpec, ParamValues};
+use crate::params::{BATCH, GOAL_ROOTS, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR, ROLLOUT_T_MAX};
 use crate::planner::{Planner, Problem};
 use crate::repair::checked_solution;
 use crate::rollout::{
@@ -80,33 +80,9 @@ pub const KIST_PARAMS: &[ParamSpec] = &[
         integer: false,
         doc: "discontinuity bound of a reverse-tree jump and of the tree connection",
     },
-    ParamSpec {
-        name: "lambda",
-        unit: "1",
-        default: 0.2,
-        min: 0.0,
-        max: 0.99,
-        integer: false,
-        doc: "weight of time in the space-time pseudometric",
-    },
-    ParamSpec {
-        name: "batch",
-        unit: "samples",
-        default: 1200.0,
-        min: 1.0,
-        max: 1e7,
-        integer: true,
-        doc: "samples per goal-region batch b",
-    },
-    ParamSpec {
-        name: "range_factor",
-        unit: "1",
-        default: 1.7,
-        min: 1.01,
-        max: 10.0,
-        integer: false,
-        doc: "growth factor f of the time upper bound per batch",
-    },
+    LAMBDA,
+    BATCH,
+    RANGE_FACTOR,
     ParamSpec {
         name: "max_tries",
         unit: "primitives",
@@ -116,15 +92,7 @@ pub const KIST_PARAMS: &[ParamSpec] = &[
         integer: true,
         doc: "primitives tried per node in one expansion",
     },
-    ParamSpec {
-        name: "goal_roots",
-        unit: "roots",
-        default: 4.0,
-        min: 1.0,
-        max: 1e3,
-        integer: true,
-        doc: "goal roots added per window (at start and per growth)",
-    },
+    GOAL_ROOTS,
     ParamSpec {
         name: "goal_bias",
         unit: "1",
@@ -152,15 +120,7 @@ pub const KIST_PARAMS: &[ParamSpec] = &[
         integer: false,
         doc: "probability that a forward expansion is a random action rollout",
     },
-    ParamSpec {
-        name: "rollout_t_max",
-        unit: "s",
-        default: 0.0,
-        min: 0.0,
-        max: 100.0,
-        integer: false,
-        doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)",
-    },
+    ROLLOUT_T_MAX,
     ParamSpec {
         name: "queue_size",
         unit: "states",

@@ -24,7 +24,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::expand::{ExpandContext, Policy, connect, expand};
 use crate::outcome::{Outcome, Stats, Status};
-use crate::params::{ParamError, ParamSpec, ParamValues};
+use crate::params::{CONNECT_STEPS, DDP_MAX_ITER, ParamError, ParamSpec, ParamValues};
 use crate::planner::{Planner, Problem};
 use crate::repair::{Guess, push_forward_branch, push_reverse_branch, repair};
 use crate::st_db_rrt::precheck;
@@ -69,24 +69,8 @@ pub const NAIVE_DB_RRT_PARAMS: &[ParamSpec] = &[
         integer: true,
         doc: "primitives tried per neighbour in one expansion",
     },
-    ParamSpec {
-        name: "connect_steps",
-        unit: "expansions",
-        default: 30.0,
-        min: 1.0,
-        max: 1e4,
-        integer: true,
-        doc: "most expansions of one Connect",
-    },
-    ParamSpec {
-        name: "ddp_max_iter",
-        unit: "iterations",
-        default: 50.0,
-        min: 1.0,
-        max: 1000.0,
-        integer: true,
-        doc: "DDP iterations per repair",
-    },
+    CONNECT_STEPS,
+    DDP_MAX_ITER,
 ];
 
 /// The Naive Db-RRT planner.

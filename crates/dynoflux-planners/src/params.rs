@@ -106,3 +106,82 @@ impl fmt::Display for ParamValues {
         f.write_str(&parts.join(" "))
     }
 }
+
+// Parameters several planners declare with the same meaning, default and range.
+
+/// `lambda`, shared by the planners that declare it.
+pub(crate) const LAMBDA: ParamSpec = ParamSpec {
+    name: "lambda",
+    unit: "1",
+    default: 0.2,
+    min: 0.0,
+    max: 0.99,
+    integer: false,
+    doc: "weight of time in the space-time pseudometric",
+};
+
+/// `batch`, shared by the planners that declare it.
+pub(crate) const BATCH: ParamSpec = ParamSpec {
+    name: "batch",
+    unit: "samples",
+    default: 1200.0,
+    min: 1.0,
+    max: 1e7,
+    integer: true,
+    doc: "samples per goal-region batch b",
+};
+
+/// `range_factor`, shared by the planners that declare it.
+pub(crate) const RANGE_FACTOR: ParamSpec = ParamSpec {
+    name: "range_factor",
+    unit: "1",
+    default: 1.7,
+    min: 1.01,
+    max: 10.0,
+    integer: false,
+    doc: "growth factor f of the time upper bound per batch",
+};
+
+/// `goal_roots`, shared by the planners that declare it.
+pub(crate) const GOAL_ROOTS: ParamSpec = ParamSpec {
+    name: "goal_roots",
+    unit: "roots",
+    default: 4.0,
+    min: 1.0,
+    max: 1e3,
+    integer: true,
+    doc: "goal roots added per window (at start and per growth)",
+};
+
+/// `rollout_t_max`, shared by the planners that declare it.
+pub(crate) const ROLLOUT_T_MAX: ParamSpec = ParamSpec {
+    name: "rollout_t_max",
+    unit: "s",
+    default: 0.0,
+    min: 0.0,
+    max: 100.0,
+    integer: false,
+    doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)",
+};
+
+/// `connect_steps`, shared by the planners that declare it.
+pub(crate) const CONNECT_STEPS: ParamSpec = ParamSpec {
+    name: "connect_steps",
+    unit: "expansions",
+    default: 30.0,
+    min: 1.0,
+    max: 1e4,
+    integer: true,
+    doc: "most expansions of one Connect",
+};
+
+/// `ddp_max_iter`, shared by the planners that declare it.
+pub(crate) const DDP_MAX_ITER: ParamSpec = ParamSpec {
+    name: "ddp_max_iter",
+    unit: "iterations",
+    default: 50.0,
+    min: 1.0,
+    max: 1000.0,
+    integer: true,
+    doc: "DDP iterations per repair",
+};

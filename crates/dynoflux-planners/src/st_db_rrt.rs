@@ -31,7 +31,9 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::expand::{ExpandContext, Policy, connect, expand};
 use crate::outcome::{Outcome, Stats, Status};
-use crate::params::{ParamError, ParamSpec, ParamValues};
+use crate::params::{
+    BATCH, CONNECT_STEPS, DDP_MAX_ITER, GOAL_ROOTS, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR,
+};
 use crate::planner::{Planner, Problem};
 use crate::repair::{ShortenBudget, assemble, repair, shorten};
 use crate::sampler::TimeWindow;
@@ -49,33 +51,9 @@ pub const ST_DB_RRT_PARAMS: &[ParamSpec] = &[
         integer: false,
         doc: "discontinuity bound of a primitive jump",
     },
-    ParamSpec {
-        name: "lambda",
-        unit: "1",
-        default: 0.2,
-        min: 0.0,
-        max: 0.99,
-        integer: false,
-        doc: "weight of time in the space-time pseudometric",
-    },
-    ParamSpec {
-        name: "batch",
-        unit: "samples",
-        default: 1200.0,
-        min: 1.0,
-        max: 1e7,
-        integer: true,
-        doc: "samples per goal-region batch b",
-    },
-    ParamSpec {
-        name: "range_factor",
-        unit: "1",
-        default: 1.7,
-        min: 1.01,
-        max: 10.0,
-        integer: false,
-        doc: "growth factor f of the time upper bound per batch",
-    },
+    LAMBDA,
+    BATCH,
+    RANGE_FACTOR,
     ParamSpec {
         name: "max_tries",
         unit: "primitives",
@@ -85,33 +63,9 @@ pub const ST_DB_RRT_PARAMS: &[ParamSpec] = &[
         integer: true,
         doc: "primitives tried per neighbour in one expansion",
     },
-    ParamSpec {
-        name: "connect_steps",
-        unit: "expansions",
-        default: 30.0,
-        min: 1.0,
-        max: 1e4,
-        integer: true,
-        doc: "most expansions of one Connect",
-    },
-    ParamSpec {
-        name: "goal_roots",
-        unit: "roots",
-        default: 4.0,
-        min: 1.0,
-        max: 1e3,
-        integer: true,
-        doc: "goal roots added per window (at start and per growth)",
-    },
-    ParamSpec {
-        name: "ddp_max_iter",
-        unit: "iterations",
-        default: 50.0,
-        min: 1.0,
-        max: 1000.0,
-        integer: true,
-        doc: "DDP iterations per repair",
-    },
+    CONNECT_STEPS,
+    GOAL_ROOTS,
+    DDP_MAX_ITER,
     ParamSpec {
         name: "horizon",
         unit: "s",

@@ -42,7 +42,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::expand::{ExpandContext, Policy, expand};
 use crate::outcome::{Outcome, Stats, Status};
-use crate::params::{ParamError, ParamSpec, ParamValues};
+use crate::params::{BATCH, GOAL_ROOTS, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR, ROLLOUT_T_MAX};
 use crate::planner::{Planner, Problem};
 use crate::repair::checked_solution;
 use crate::rollout::{
@@ -65,33 +65,9 @@ pub const ST_GBRRT_PARAMS: &[ParamSpec] = &[
         integer: false,
         doc: "discontinuity bound of a reverse-tree primitive jump",
     },
-    ParamSpec {
-        name: "lambda",
-        unit: "1",
-        default: 0.2,
-        min: 0.0,
-        max: 0.99,
-        integer: false,
-        doc: "weight of time in the space-time pseudometric",
-    },
-    ParamSpec {
-        name: "batch",
-        unit: "samples",
-        default: 1200.0,
-        min: 1.0,
-        max: 1e7,
-        integer: true,
-        doc: "samples per goal-region batch b",
-    },
-    ParamSpec {
-        name: "range_factor",
-        unit: "1",
-        default: 1.7,
-        min: 1.01,
-        max: 10.0,
-        integer: false,
-        doc: "growth factor f of the time upper bound per batch",
-    },
+    LAMBDA,
+    BATCH,
+    RANGE_FACTOR,
     ParamSpec {
         name: "max_tries",
         unit: "primitives",
@@ -101,15 +77,7 @@ pub const ST_GBRRT_PARAMS: &[ParamSpec] = &[
         integer: true,
         doc: "primitives tried per node in one expansion",
     },
-    ParamSpec {
-        name: "goal_roots",
-        unit: "roots",
-        default: 4.0,
-        min: 1.0,
-        max: 1e3,
-        integer: true,
-        doc: "goal roots added per window (at start and per growth)",
-    },
+    GOAL_ROOTS,
     ParamSpec {
         name: "r_max",
         unit: "model distance",
@@ -155,15 +123,7 @@ pub const ST_GBRRT_PARAMS: &[ParamSpec] = &[
         integer: false,
         doc: "weight w of the cost-to-goal in f = t + w h",
     },
-    ParamSpec {
-        name: "rollout_t_max",
-        unit: "s",
-        default: 0.0,
-        min: 0.0,
-        max: 100.0,
-        integer: false,
-        doc: "longest random action; 0 = the robot's default (2 s, rotor 0.3 s)",
-    },
+    ROLLOUT_T_MAX,
 ];
 
 /// How many nearby nodes of the other tree a new node looks at for the heuristic.
