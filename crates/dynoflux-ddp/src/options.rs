@@ -62,6 +62,9 @@ pub enum DynamicsCurvature {
     /// `Q_uu` can then be indefinite, which the regularisation handles; after
     /// a line search that needed a step shorter than 1/2 the next backward
     /// pass is Gauss-Newton (the curvature returns after a longer step).
+    /// A backward pass that stays indefinite up to `reg_max` is run again
+    /// with Gauss-Newton from `reg_init` rather than ending the solve (long
+    /// planar-rotor guesses, thousands of steps, need this).
     /// Much faster where the optimum exploits the nonholonomic curvature
     /// (collision detours, parking-like manoeuvres under tight control
     /// limits).

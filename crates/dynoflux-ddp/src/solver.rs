@@ -395,7 +395,7 @@ impl<M: Dynamics + ?Sized, C: Cost + ?Sized> Run<'_, M, C> {
                 // shorter than 1/2 the next pass is Gauss-Newton. The backward
                 // pass is repeated with more regularisation while Q_uu is not
                 // positive definite.
-                let curvature =
+                let mut curvature =
                     opt.dynamics_curvature == DynamicsCurvature::FiniteDifference && last_alpha >= CURVATURE_TRUST_STEP;
                 let backward = loop {
                     counters.backward_passes += 1;
@@ -403,6 +403,13 @@ impl<M: Dynamics + ?Sized, C: Cost + ?Sized> Run<'_, M, C> {
                         break Ok(());
                     }
                     if reg >= opt.reg_max {
+                        if curvature {
+                            // The curvature made Q_uu hopelessly indefinite:
+                            // fall back on Gauss-Newton for this pass.
+                            curvature = false;
+                            reg = opt.reg_init.min(opt.reg_max);
+                            continue;
+                        }
                         break Err(Termination::Diverged);
                     }
                     reg = (reg * opt.reg_factor).max(opt.reg_min).min(opt.reg_max);
