@@ -45,6 +45,10 @@
 //! completion branch is the solution, otherwise sampling goes on. A forward
 //! piece that enters the goal region by itself is a solution too.
 //!
+//! The window stops growing at `horizon` (300 s), as in ST-Db-RRT. Without
+//! the cap a run that finds nothing spreads its samples ever thinner: on the
+//! rotor's small ceiling the window had reached 30 000 s after 20 s.
+//!
 //! Anytime: after a solution the window is fixed at its arrival time, the
 //! reverse tree stops below it, only forward pieces that can still beat it
 //! are added and connections whose goal root arrives later are skipped.
@@ -57,7 +61,9 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::expand::{ExpandContext, Policy, expand};
 use crate::outcome::{Outcome, Stats, Status};
-use crate::params::{BATCH, GOAL_ROOTS, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR, ROLLOUT_T_MAX};
+use crate::params::{
+    BATCH, GOAL_ROOTS, HORIZON, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR, ROLLOUT_T_MAX,
+};
 use crate::planner::{Planner, Problem};
 use crate::repair::checked_solution;
 use crate::rollout::{
@@ -93,6 +99,7 @@ pub const KIST_PARAMS: &[ParamSpec] = &[
         doc: "primitives tried per node in one expansion",
     },
     GOAL_ROOTS,
+    HORIZON,
     ParamSpec {
         name: "goal_bias",
         unit: "1",
@@ -348,7 +355,8 @@ impl Kist {
         let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, nx);
         let _ = fwd.add(problem.start(), 0, None, Edge::Root);
         let mut window =
-            TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"));
+            TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"))
+                .with_horizon(p.get("horizon"));
         let n_roots = p.get("goal_roots") as usize;
         add_goal_roots(problem, &mut rev, window.lower, window.upper, n_roots, rng);
 

@@ -185,3 +185,15 @@ pub(crate) const DDP_MAX_ITER: ParamSpec = ParamSpec {
     integer: true,
     doc: "DDP iterations per repair",
 };
+
+/// Latest arrival time searched (all planners with a goal window).
+pub(crate) const HORIZON: ParamSpec = ParamSpec {
+    name: "horizon",
+    unit: "s",
+    default: 300.0,
+    min: 1.0,
+    max: 1e6,
+    integer: false,
+    doc: "latest arrival time searched: the goal window stops growing there (5 times the longest best cost \
+          of the suite); it also bounds the length of every DDP guess",
+};

@@ -32,7 +32,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::expand::{ExpandContext, Policy, connect, expand};
 use crate::outcome::{Outcome, Stats, Status};
 use crate::params::{
-    BATCH, CONNECT_STEPS, DDP_MAX_ITER, GOAL_ROOTS, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR,
+    BATCH, CONNECT_STEPS, DDP_MAX_ITER, GOAL_ROOTS, HORIZON, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR,
 };
 use crate::planner::{Planner, Problem};
 use crate::repair::{ShortenBudget, assemble, repair, shorten};
@@ -66,16 +66,7 @@ pub const ST_DB_RRT_PARAMS: &[ParamSpec] = &[
     CONNECT_STEPS,
     GOAL_ROOTS,
     DDP_MAX_ITER,
-    ParamSpec {
-        name: "horizon",
-        unit: "s",
-        default: 300.0,
-        min: 1.0,
-        max: 1e6,
-        integer: false,
-        doc: "latest arrival time searched: the goal window stops growing there, which also bounds the \
-              length of every DDP guess (5 times the longest best cost of the suite)",
-    },
+    HORIZON,
     ParamSpec {
         name: "shorten_rounds",
         unit: "repairs",

@@ -12,7 +12,8 @@
 //! - Exploitation (when some forward node has a heuristic, with probability
 //!   `1 - p_explore`, `p_explore` = 0.3): the forward node with the lowest
 //!   `f = t + w * (t_lb(q, q_u) + c2g(u))` is taken from the open set, where
-//!   `u` is its best reverse node within `r_max` (`d_Q`, time-consistent: `u`
+//!   `u` is its best reverse node within `r_max` (`d_Q`; 0.3 as in the paper,
+//!   1.0 for the planar rotor, see [`default_r_max`]; time-consistent: `u`
 //!   is at least `t_lb` later), `c2g(u)` the time from `u` to its goal root
 //!   along the reverse tree and `w` = `heuristic_weight` (1, GBRRT's f = g +
 //!   h). PROP from that node towards `u`'s parent (the next node "down" the
@@ -28,6 +29,9 @@
 //!   single candidate ST-GBRRT solved fewer unicycle2 seeds in our runs and
 //!   its first costs on the unicycles were higher).
 //!
+//! The window stops growing at `horizon` (300 s), as in the other
+//! space-time planners.
+//!
 //! The heuristic is continuous: every new reverse node offers itself to the
 //! forward nodes within `r_max` of it (and every new forward node looks for
 //! reverse nodes within `r_max`), so heuristic values improve as the reverse
@@ -38,11 +42,14 @@ use std::collections::BTreeSet;
 use std::time::Instant;
 
 use dynoflux_dynamics::random::unit;
+use dynoflux_dynamics::{Dynamics, RobotKind};
 use rand_chacha::ChaCha8Rng;
 
 use crate::expand::{ExpandContext, Policy, expand};
 use crate::outcome::{Outcome, Stats, Status};
-use crate::params::{BATCH, GOAL_ROOTS, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR, ROLLOUT_T_MAX};
+use crate::params::{
+    BATCH, GOAL_ROOTS, HORIZON, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR, ROLLOUT_T_MAX,
+};
 use crate::planner::{Planner, Problem};
 use crate::repair::checked_solution;
 use crate::rollout::{
@@ -78,14 +85,16 @@ pub const ST_GBRRT_PARAMS: &[ParamSpec] = &[
         doc: "primitives tried per node in one expansion",
     },
     GOAL_ROOTS,
+    HORIZON,
     ParamSpec {
         name: "r_max",
         unit: "model distance",
-        default: 0.3,
-        min: 0.01,
+        default: 0.0,
+        min: 0.0,
         max: 10.0,
         integer: false,
-        doc: "a forward node takes its heuristic from reverse nodes within this d_Q",
+        doc: "a forward node takes its heuristic from reverse nodes within this d_Q; 0 = the robot's default \
+              (0.3, rotor 1.0)",
     },
     ParamSpec {
         name: "p_explore",
@@ -128,6 +137,21 @@ pub const ST_GBRRT_PARAMS: &[ParamSpec] = &[
 
 /// How many nearby nodes of the other tree a new node looks at for the heuristic.
 const HEURISTIC_NEIGHBOURS: usize = 8;
+
+/// The default heuristic radius `r_max` (`d_Q`) for a model: the paper's
+/// 0.3 for the unicycles and the car, 1.0 for the planar rotor. The rotor's
+/// `d_Q` adds up six components (position, angle, two velocities, angular
+/// rate): within 0.3 of a reverse node a forward node practically never
+/// comes, so no forward node got a heuristic (0 of 5851 in a 10 s run on the
+/// empty world) and the forward tree only explored. With 1.0 ST-GBRRT solved
+/// the rotor's empty world 5 of 5 and its moving ceiling 4 of 5 in 20 s,
+/// against 0 of 5 each with 0.3.
+pub fn default_r_max(model: &dyn Dynamics) -> f64 {
+    match RobotKind::from_dynobench_id(model.id()) {
+        Ok(RobotKind::PlanarRotor) => 1.0,
+        _ => 0.3,
+    }
+}
 
 /// The ST-GBRRT planner.
 #[derive(Clone, Debug)]
@@ -265,11 +289,15 @@ impl StGbrrt {
         let mut guidance = Guidance {
             heuristic: vec![None],
             open: BTreeSet::new(),
-            r_max: p.get("r_max"),
+            r_max: match p.get("r_max") {
+                r if r > 0.0 => r,
+                _ => default_r_max(model),
+            },
             weight: p.get("heuristic_weight"),
         };
         let mut window =
-            TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"));
+            TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"))
+                .with_horizon(p.get("horizon"));
         let n_roots = p.get("goal_roots") as usize;
         add_goal_roots(problem, &mut rev, window.lower, window.upper, n_roots, rng);
         for u in 0..rev.len() as u32 {

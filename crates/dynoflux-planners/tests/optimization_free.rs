@@ -76,7 +76,12 @@ fn the_registry_lists_the_paper_order() {
         assert_eq!(p.params().get("delta"), 0.3);
     }
     assert_eq!(dynoflux_planners::make_planner("kist").unwrap().params().get("queue_size"), 500.0);
-    assert_eq!(dynoflux_planners::make_planner("st-gbrrt").unwrap().params().get("r_max"), 0.3);
+    // r_max = 0 means the robot's default: the paper's 0.3, or 1.0 for the rotor.
+    assert_eq!(dynoflux_planners::make_planner("st-gbrrt").unwrap().params().get("r_max"), 0.0);
+    use dynoflux_dynamics::RobotKind;
+    use dynoflux_planners::st_gbrrt::default_r_max;
+    assert_eq!(default_r_max(RobotKind::Unicycle1.model().as_ref()), 0.3);
+    assert_eq!(default_r_max(RobotKind::PlanarRotor.model().as_ref()), 1.0);
 }
 
 #[test]
@@ -319,4 +324,25 @@ fn measure_on_suite() {
             measure(planner.as_ref(), instance, &sc, &lib, env_or("DYNOFLUX_SEEDS", 3), &t);
         }
     }
+}
+
+/// The planar rotor from hover to hover 4 m to the right in an empty world.
+/// ST-GBRRT's rotor radius `r_max` = 1.0 gives forward nodes a heuristic
+/// (with the paper's 0.3 none ever got one and no seed solved this within
+/// the same iterations).
+#[test]
+fn st_gbrrt_solves_the_rotor_empty_world_on_most_seeds() {
+    let text = "name = \"test/rotor_empty\"\ndescription = \"An empty 7 m x 3 m world.\"\nrobot = \"planar_rotor\"\n\
+                start = [1.0, 1.5, 0.0, 0.0, 0.0, 0.0]\ngoal = [5.0, 1.5, 0.0, 0.0, 0.0, 0.0]\n\n\
+                [world]\nmin = [0.0, 0.0]\nmax = [7.0, 3.0]\n";
+    let sc = Scenario::from_toml_str(text, "rotor_empty.toml").unwrap();
+    let lib = library(&sc, 1000);
+    let planner = dynoflux_planners::make_planner("st-gbrrt").unwrap();
+    let mut solved = 0;
+    for seed in 0..5 {
+        let out = first_solution(planner.as_ref(), &sc, &lib, seed, 4000);
+        assert_checked(&sc, &out);
+        solved += usize::from(out.status == Status::Solved);
+    }
+    assert!(solved >= 4, "ST-GBRRT solved the rotor's empty world with only {solved} of 5 seeds");
 }

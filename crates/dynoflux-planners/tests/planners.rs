@@ -141,20 +141,32 @@ fn anytime_solutions_get_cheaper_and_all_pass_the_checker() {
     assert!(out.best_cost().unwrap() >= sc.model().lower_bound_time(sc.start(), sc.goal()) - 0.6);
 }
 
-/// The horizon caps the goal window: with the wait room's gate closed until
-/// 90 s, a 60 s horizon leaves no reachable arrival time (every goal root and
-/// sample lies before 60 s), while the default 300 s solves every seed
-/// (`st_db_rrt_waits_in_the_wait_room`).
+/// The horizon caps the goal window of every planner that has one: with the
+/// wait room's gate closed until 90 s, a 60 s horizon leaves no reachable
+/// arrival time (every goal root and sample lies before 60 s), while the
+/// default 300 s solves the same seeds within the same iterations.
 #[test]
-fn st_db_rrt_searches_no_later_than_its_horizon() {
+fn the_space_time_planners_search_no_later_than_their_horizon() {
     let sc = scenario("wait_room");
     let lib = brisk_library(&sc, 300);
-    let mut planner = make_planner("st-db-rrt").unwrap();
-    planner.set_param("batch", 300.0).unwrap();
-    planner.set_param("horizon", 60.0).unwrap();
-    for seed in 0..3 {
-        let out = run(planner.as_ref(), &sc, &lib, seed, 6000);
-        assert_eq!(out.status, Status::NoSolution, "seed {seed}: a solution arrived before the gate opened?");
-        assert_eq!(out.stats.iterations, 6000);
+    for name in ["st-db-rrt", "kist", "st-gbrrt"] {
+        let mut planner = make_planner(name).unwrap();
+        planner.set_param("batch", 300.0).unwrap();
+        let mut solved_with_default = 0;
+        for seed in 0..3 {
+            let out = run(planner.as_ref(), &sc, &lib, seed, 6000);
+            solved_with_default += usize::from(out.status == Status::Solved);
+        }
+        assert!(solved_with_default > 0, "{name}: no seed solved with the default horizon");
+        planner.set_param("horizon", 60.0).unwrap();
+        for seed in 0..3 {
+            let out = run(planner.as_ref(), &sc, &lib, seed, 6000);
+            assert_eq!(
+                out.status,
+                Status::NoSolution,
+                "{name}, seed {seed}: a solution arrived before the gate opened?"
+            );
+            assert_eq!(out.stats.iterations, 6000);
+        }
     }
 }
