@@ -17,6 +17,18 @@
 //! solution (then below its arrival time, so that cheaper solutions can be
 //! found).
 //!
+//! A batch is `b` = 12 000 samples, ten times the paper's 1200 (the other
+//! planners keep 1200). Our iterations are fast, and with 1200 the window
+//! reached the 300 s horizon within a few seconds of wall time while the
+//! solutions of the suite arrive within 2 to 60 s: the trees met at arrival
+//! times of 100 s and more, and the DDP could not repair such long guesses
+//! through traffic. Measured on the 25 instances (5 seeds, 20 s):
+//! sr = 1 on 24 instead of 20 of them (the unicycle2 lane switch 2/5 to 5/5,
+//! the rotor's small and double ceilings 1/5 and 2/5 to 5/5, its elevator
+//! 2/5 to 3/5), with the median t_1 still below the paper's on every
+//! instance; first solutions on easy instances come later (0.02 to 0.2 s
+//! on the empty worlds). docs/results.md has the table.
+//!
 //! The window stops growing at `horizon` (300 s by default). The gap between
 //! the trees is filled by interpolation over the steps between the two
 //! nodes' times, so without a cap a run that finds nothing for a while
@@ -32,7 +44,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::expand::{ExpandContext, Policy, connect, expand};
 use crate::outcome::{Outcome, Stats, Status};
 use crate::params::{
-    BATCH, CONNECT_STEPS, DDP_MAX_ITER, GOAL_ROOTS, HORIZON, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR,
+    CONNECT_STEPS, DDP_MAX_ITER, GOAL_ROOTS, HORIZON, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR,
 };
 use crate::planner::{Planner, Problem};
 use crate::repair::{ShortenBudget, assemble, repair, shorten};
@@ -52,7 +64,15 @@ pub const ST_DB_RRT_PARAMS: &[ParamSpec] = &[
         doc: "discontinuity bound of a primitive jump",
     },
     LAMBDA,
-    BATCH,
+    ParamSpec {
+        name: "batch",
+        unit: "samples",
+        default: 12000.0,
+        min: 1.0,
+        max: 1e7,
+        integer: true,
+        doc: "samples per goal-region batch b (10 times the paper's 1200, measured: see the module docs)",
+    },
     RANGE_FACTOR,
     ParamSpec {
         name: "max_tries",

@@ -58,7 +58,9 @@ fn st_db_rrt_solves_the_empty_world() {
     let planner = make_planner("st-db-rrt").unwrap();
     let mut solved = 0;
     for seed in 0..5 {
-        let out = run(planner.as_ref(), &sc, &lib, seed, 3000);
+        // More than one batch (b = 12 000): the first window, up to 1.7 times
+        // t_lb, is too tight for this library on some seeds.
+        let out = run(planner.as_ref(), &sc, &lib, seed, 15000);
         assert_checked(&sc, &out);
         solved += (out.status == Status::Solved) as usize;
     }
@@ -128,7 +130,8 @@ fn anytime_solutions_get_cheaper_and_all_pass_the_checker() {
     let planner = make_planner("st-db-rrt").unwrap();
     let problem = Problem { scenario: &sc, model: sc.model(), library: &lib };
     let mut rng = ChaCha8Rng::seed_from_u64(4);
-    let out = planner.solve(&problem, &Termination::iterations(3000), &mut rng);
+    // More than one batch (b = 12 000), as in `st_db_rrt_solves_the_empty_world`.
+    let out = planner.solve(&problem, &Termination::iterations(15000), &mut rng);
     assert_eq!(out.status, Status::Solved);
     assert_checked(&sc, &out);
     assert!(out.solutions.len() >= 2, "time-scaling should improve the first solution");
