@@ -333,10 +333,7 @@ impl Kist {
         let p_rollout = p.get("p_rollout");
         let goal_bias = p.get("goal_bias");
         let p_other = p.get("p_other");
-        let t_max = match p.get("rollout_t_max") {
-            t if t > 0.0 => t,
-            _ => default_rollout_duration(problem.model),
-        };
+        let t_max = p.get_or_robot_default("rollout_t_max", || default_rollout_duration(problem.model));
         let completion = Completion {
             problem,
             delta,

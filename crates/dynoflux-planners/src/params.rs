@@ -89,6 +89,16 @@ impl ParamValues {
         self.values[i]
     }
 
+    /// The value of `name`, or `robot_default` when it is 0 (the convention of
+    /// the parameters whose default depends on the robot, such as `r_max`
+    /// and `rollout_t_max`).
+    pub fn get_or_robot_default(&self, name: &str, robot_default: impl FnOnce() -> f64) -> f64 {
+        match self.get(name) {
+            v if v > 0.0 => v,
+            _ => robot_default(),
+        }
+    }
+
     /// `(name, value)` pairs in declaration order.
     pub fn iter(&self) -> impl Iterator<Item = (&'static str, f64)> + '_ {
         self.specs.iter().zip(&self.values).map(|(s, &v)| (s.name, v))

@@ -44,7 +44,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::expand::{ExpandContext, Policy, connect, expand};
 use crate::outcome::{Outcome, Stats, Status};
 use crate::params::{
-    CONNECT_STEPS, DDP_MAX_ITER, GOAL_ROOTS, HORIZON, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR,
+    BATCH, CONNECT_STEPS, DDP_MAX_ITER, GOAL_ROOTS, HORIZON, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR,
 };
 use crate::planner::{Planner, Problem};
 use crate::repair::{ShortenBudget, assemble, repair, shorten};
@@ -65,13 +65,9 @@ pub const ST_DB_RRT_PARAMS: &[ParamSpec] = &[
     },
     LAMBDA,
     ParamSpec {
-        name: "batch",
-        unit: "samples",
         default: 12000.0,
-        min: 1.0,
-        max: 1e7,
-        integer: true,
         doc: "samples per goal-region batch b (10 times the paper's 1200, measured: see the module docs)",
+        ..BATCH
     },
     RANGE_FACTOR,
     ParamSpec {

@@ -274,10 +274,7 @@ impl StGbrrt {
         let p_explore = p.get("p_explore");
         let explore_candidates = p.get("explore_candidates") as usize;
         let repeats = p.get("exploit_repeats") as u32;
-        let t_max = match p.get("rollout_t_max") {
-            t if t > 0.0 => t,
-            _ => default_rollout_duration(problem.model),
-        };
+        let t_max = p.get_or_robot_default("rollout_t_max", || default_rollout_duration(problem.model));
         let model = problem.model;
         let (dt, nx, nu) = (model.dt(), model.nx(), model.nu());
         let world = problem.world();
@@ -289,10 +286,7 @@ impl StGbrrt {
         let mut guidance = Guidance {
             heuristic: vec![None],
             open: BTreeSet::new(),
-            r_max: match p.get("r_max") {
-                r if r > 0.0 => r,
-                _ => default_r_max(model),
-            },
+            r_max: p.get_or_robot_default("r_max", || default_r_max(model)),
             weight: p.get("heuristic_weight"),
         };
         let mut window =
