@@ -41,6 +41,9 @@ pub struct RunOverrides {
     /// Wall-clock limit per run [s].
     #[arg(long)]
     time_limit: Option<f64>,
+    /// End each run at its first solution (sr and t_1 studies; costs become first-solution costs).
+    #[arg(long)]
+    stop_at_first_solution: bool,
     /// Parallel runs (0 = all cores).
     #[arg(long)]
     jobs: Option<usize>,
@@ -72,6 +75,9 @@ impl RunOverrides {
         opt("shard", self.shard.clone().map(Into::into));
         opt("experiment", self.experiment.clone().map(Into::into));
         opt("out", self.out.clone().map(Into::into));
+        if self.stop_at_first_solution {
+            argv.push("--stop-at-first-solution".into());
+        }
     }
 }
 
@@ -158,6 +164,10 @@ mod tests {
         assert_eq!(
             argv(&["--out", "o", "--runs", "3", "--profile", "paper", "--time-limit", "2.5", "--", "--dry-run"]),
             ["run", "--profile", "paper", "--runs", "3", "--time-limit", "2.5", "--out", "o", "--dry-run"]
+        );
+        assert_eq!(
+            argv(&["--stop-at-first-solution", "--runs", "3", "--", "--dry-run"]),
+            ["run", "--profile", "quick", "--runs", "3", "--stop-at-first-solution", "--dry-run"]
         );
         assert_eq!(
             argv(&["--planners", "kist", "--scenarios", "u/*", "--jobs", "1", "--shard", "2/4", "--experiment", "e"]),

@@ -36,6 +36,7 @@ fn records(scenarios: usize, planners: usize, seeds: u64) -> Vec<RunRecord> {
                     seed,
                     time_limit: 180.0,
                     iteration_limit: None,
+                    stop_at_first_solution: false,
                     outcome: if solved { RunOutcome::Solved } else { RunOutcome::NoSolution },
                     error: None,
                     t_first: solved.then_some(1.0 + seed as f64 * 0.1),

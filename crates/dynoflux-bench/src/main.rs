@@ -104,6 +104,10 @@ struct CommonArgs {
     /// Iteration limit per run (default: the profile's, usually none).
     #[arg(long)]
     iteration_limit: Option<u64>,
+    /// End each run at its first solution, for sr and t_1 studies; costs are
+    /// then first-solution costs (default: the profile's, usually off).
+    #[arg(long)]
+    stop_at_first_solution: bool,
     /// Parallel runs (default: the profile's, 0 = all cores).
     #[arg(long)]
     jobs: Option<usize>,
@@ -219,6 +223,7 @@ fn run(mut file: ExperimentFile, origin: &str, a: &CommonArgs, sweep: bool) -> a
         runs: a.runs,
         time_limit: a.time_limit,
         iteration_limit: a.iteration_limit,
+        stop_at_first_solution: a.stop_at_first_solution.then_some(true),
         jobs: a.jobs,
     };
     file.apply(&overrides, origin)?;
@@ -234,14 +239,15 @@ fn run(mut file: ExperimentFile, origin: &str, a: &CommonArgs, sweep: bool) -> a
     if a.dry_run {
         let runs = experiment.plans().into_iter().filter(|p| a.shard.is_none_or(|s| s.contains(p.index))).count();
         println!(
-            "experiment {} ({origin}): {} scenarios x {} configurations x {} seeds = {} runs{}, time limit {} s",
+            "experiment {} ({origin}): {} scenarios x {} configurations x {} seeds = {} runs{}, time limit {} s{}",
             experiment.name,
             experiment.scenarios.len(),
             experiment.configs.len(),
             experiment.seeds.len(),
             experiment.len(),
             a.shard.map(|s| format!(" ({runs} in shard {s})")).unwrap_or_default(),
-            experiment.time_limit
+            experiment.time_limit,
+            if experiment.stop_at_first_solution { ", stopping at the first solution" } else { "" }
         );
         for c in &experiment.configs {
             let p: Vec<String> = c.params.iter().map(|(n, v)| format!("{n}={v}")).collect();

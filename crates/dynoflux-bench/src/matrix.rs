@@ -83,6 +83,8 @@ pub struct Experiment {
     pub time_limit: f64,
     /// Iteration limit per run.
     pub iteration_limit: Option<u64>,
+    /// Whether each run ends at its first solution.
+    pub stop_at_first_solution: bool,
     /// Parallel runs (0: all cores).
     pub jobs: usize,
     /// Whether it is a sweep.
@@ -127,6 +129,9 @@ pub struct RunPlan {
     pub time_limit: f64,
     /// Iteration limit.
     pub iteration_limit: Option<u64>,
+    /// End the run at its first solution.
+    #[serde(default)]
+    pub stop_at_first_solution: bool,
     /// Where the best trajectory goes, relative to the output folder.
     pub trajectory: String,
 }
@@ -226,6 +231,7 @@ pub fn resolve(file: &ExperimentFile, origin: &str, opts: ResolveOptions<'_>) ->
         seeds: file.seed_list(),
         time_limit: file.time_limit,
         iteration_limit: file.iteration_limit,
+        stop_at_first_solution: file.stop_at_first_solution,
         jobs: file.jobs.unwrap_or(0),
         sweep: file.is_sweep(),
     })
@@ -395,6 +401,7 @@ impl Experiment {
                         seed,
                         time_limit: self.time_limit,
                         iteration_limit: self.iteration_limit,
+                        stop_at_first_solution: self.stop_at_first_solution,
                     });
                 }
             }

@@ -53,6 +53,10 @@ pub struct ExperimentFile {
     pub time_limit: f64,
     /// Optional iteration limit of each run (whichever limit comes first).
     pub iteration_limit: Option<u64>,
+    /// End each run at its first solution (besides the limits), for studies
+    /// of sr and t_1 only: the recorded costs are then first-solution costs.
+    #[serde(default)]
+    pub stop_at_first_solution: bool,
     /// Runs in parallel (worker processes); 0 or absent: all cores.
     pub jobs: Option<usize>,
     /// Which primitive file each robot uses.
@@ -148,6 +152,8 @@ pub struct Overrides {
     pub time_limit: Option<f64>,
     /// Iteration limit.
     pub iteration_limit: Option<u64>,
+    /// Whether each run ends at its first solution.
+    pub stop_at_first_solution: Option<bool>,
     /// Parallel runs.
     pub jobs: Option<usize>,
 }
@@ -156,6 +162,9 @@ impl ExperimentFile {
     /// Parses and checks an experiment file's text; `origin` names it in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<ExperimentFile, BenchError> {
         let file: ExperimentFile = toml::from_str(text).map_err(|e| {
+            if let Some(error) = non_boolean_key(text, origin) {
+                return error;
+            }
             let place = e.span().map(|s| line_column(text, s.start));
             let reason = match place {
                 Some((l, c)) => format!("line {l}, column {c}: {}", e.message()),
@@ -214,6 +223,9 @@ impl ExperimentFile {
         }
         if let Some(i) = o.iteration_limit {
             self.iteration_limit = Some(i);
+        }
+        if let Some(b) = o.stop_at_first_solution {
+            self.stop_at_first_solution = b;
         }
         if let Some(j) = o.jobs {
             self.jobs = Some(j);
@@ -335,6 +347,20 @@ impl PrimitivesEntry {
     }
 }
 
+/// Top-level keys whose value must be `true` or `false`.
+const BOOLEAN_KEYS: [&str; 1] = ["stop_at_first_solution"];
+
+/// The error for a [`BOOLEAN_KEYS`] key with another value, if `text` (an
+/// experiment file that failed to deserialise) has one: serde's type error
+/// would not name the key.
+fn non_boolean_key(text: &str, origin: &str) -> Option<BenchError> {
+    let table: toml::Table = text.parse().ok()?;
+    BOOLEAN_KEYS.iter().find_map(|&key| match table.get(key) {
+        Some(v) if !v.is_bool() => Some(BenchError::config(origin, key, format!("must be true or false, got {v}"))),
+        _ => None,
+    })
+}
+
 /// 1-based line and column of byte `offset` in `text`.
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
     let before = &text.as_bytes()[..offset.min(text.len())];
@@ -397,6 +423,24 @@ mod tests {
         assert!(e.to_string().starts_with("t.toml: grid.primitive_kind[0]: unknown kind `fast`"), "{e}");
         let e = ExperimentFile::from_toml_str(&format!("{BASE}seeds = [1]\n"), "t.toml").unwrap_err();
         assert!(e.to_string().contains("either `runs` or `seeds`"), "{e}");
+    }
+
+    #[test]
+    fn stop_at_first_solution_is_a_boolean_defaulting_to_false() {
+        assert!(!ExperimentFile::from_toml_str(BASE, "t.toml").unwrap().stop_at_first_solution);
+        let mut f = ExperimentFile::from_toml_str(&format!("{BASE}stop_at_first_solution = true\n"), "t.toml").unwrap();
+        assert!(f.stop_at_first_solution);
+        f.apply(&Overrides { stop_at_first_solution: Some(false), ..Overrides::default() }, "t.toml").unwrap();
+        assert!(!f.stop_at_first_solution, "the command line overrides the file");
+        f.apply(&Overrides::default(), "t.toml").unwrap();
+        assert!(!f.stop_at_first_solution, "an unset override keeps the value");
+
+        for (value, shown) in [("'yes'", "\"yes\""), ("1", "1"), ("[true]", "[true]")] {
+            let text = format!("{BASE}stop_at_first_solution = {value}\n");
+            let e = ExperimentFile::from_toml_str(&text, "t.toml").unwrap_err();
+            assert!(matches!(&e, BenchError::Config { key, .. } if key == "stop_at_first_solution"), "{e:?}");
+            assert_eq!(e.to_string(), format!("t.toml: stop_at_first_solution: must be true or false, got {shown}"));
+        }
     }
 
     #[test]

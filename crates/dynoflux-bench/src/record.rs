@@ -169,6 +169,11 @@ pub struct RunRecord {
     pub time_limit: f64,
     /// Iteration limit of `solve`, if any.
     pub iteration_limit: Option<u64>,
+    /// Whether the run ended at its first solution (then `cost_best ==
+    /// cost_first`: first-solution costs, not anytime ones); false in records
+    /// written before the field existed.
+    #[serde(default)]
+    pub stop_at_first_solution: bool,
     /// How the run ended.
     pub outcome: RunOutcome,
     /// The error message (`outcome == error` only, else null).
@@ -214,7 +219,8 @@ pub fn run_id(scenario: &str, config: &str, seed: u64) -> String {
 impl RunRecord {
     /// Checks the schema's rules: the schema name, the run id, finite
     /// numbers, and the metrics that go with each outcome (a solved run has
-    /// t_1, both costs > 0 with best <= first, and a trajectory; every other
+    /// t_1, both costs > 0 with best <= first (equal, with one trace entry,
+    /// when it stopped at its first solution), and a trajectory; every other
     /// outcome has none of them; only an error has a message).
     pub fn validate(&self) -> Result<(), RecordRuleError> {
         let fail = |s: String| Err(RecordRuleError(s));
@@ -248,6 +254,11 @@ impl RunRecord {
                 }
                 if best > first + 1e-9 {
                     return fail(format!("cost_best {best} exceeds cost_first {first}"));
+                }
+                if self.stop_at_first_solution && (best != first || self.trace.len() > 1) {
+                    return fail(
+                        "a run stopped at its first solution has cost_best == cost_first and one trace entry".into(),
+                    );
                 }
                 if self.trajectory.is_none() {
                     return fail("a solved run needs its trajectory file".into());
@@ -325,6 +336,7 @@ pub(crate) mod tests {
             seed: 0,
             time_limit: 10.0,
             iteration_limit: None,
+            stop_at_first_solution: false,
             outcome: RunOutcome::Solved,
             error: None,
             t_first: Some(1.5),
@@ -349,6 +361,22 @@ pub(crate) mod tests {
         assert!(line.starts_with("{\"schema\":\"dynoflux-run/1\""), "{line}");
         assert!(line.contains("\"trace\":[[1.5,12.0],[3.0,11.0]]"), "{line}");
         assert_eq!(RunRecord::from_json_line(&line).unwrap(), r);
+    }
+
+    #[test]
+    fn records_without_the_stop_mode_load_as_anytime_runs() {
+        let mut r = solved_record();
+        r.stop_at_first_solution = true;
+        assert!(r.validate().unwrap_err().0.contains("first solution"), "two solutions break the stop rule");
+        (r.cost_best, r.trace) = (r.cost_first, vec![(1.5, 12.0)]);
+        let line = r.to_json_line();
+        assert!(line.contains("\"iteration_limit\":null,\"stop_at_first_solution\":true,"), "{line}");
+        assert_eq!(RunRecord::from_json_line(&line).unwrap(), r);
+        let old = solved_record().to_json_line().replace("\"stop_at_first_solution\":false,", "");
+        assert!(!old.contains("stop_at_first_solution"), "{old}");
+        let loaded = RunRecord::from_json_line(&old).unwrap();
+        assert!(!loaded.stop_at_first_solution);
+        assert_eq!(loaded, solved_record());
     }
 
     #[test]

@@ -16,7 +16,9 @@
 //! - On start, the existing records file is read (a partial last line is
 //!   repaired, with a backup) and runs that already have a record are
 //!   skipped; `retry_errors` first removes the error records so that those
-//!   runs are made again.
+//!   runs are made again. Records made under other settings (limits, the
+//!   `stop_at_first_solution` mode, parameters, inputs) are refused, not
+//!   mixed.
 
 use std::collections::HashSet;
 use std::io::{BufRead as _, IsTerminal as _, Read as _, Write as _};
@@ -195,9 +197,10 @@ pub fn run_experiment(experiment: &Experiment, opts: &RunnerOptions) -> Result<R
 }
 
 /// Refuses to resume into a records file whose runs were made under other
-/// settings: another experiment, time limit or iteration limit, or, for a
-/// configuration label and scenario of this experiment, other parameter
-/// values, other primitives or another version of the scenario file.
+/// settings: another experiment, time limit, iteration limit or
+/// `stop_at_first_solution` mode, or, for a configuration label and scenario
+/// of this experiment, other parameter values, other primitives or another
+/// version of the scenario file.
 fn check_compatible(existing: &[RunRecord], exp: &Experiment, path: &Path) -> Result<(), BenchError> {
     let fresh = "use another --experiment (or --out) to keep the runs comparable";
     for r in existing {
@@ -214,6 +217,12 @@ fn check_compatible(existing: &[RunRecord], exp: &Experiment, path: &Path) -> Re
                 "holds runs with time limit {} s and iteration limit {:?}, this invocation asks for {} s and {:?}: \
                  {fresh}",
                 r.time_limit, r.iteration_limit, exp.time_limit, exp.iteration_limit
+            )
+        } else if r.stop_at_first_solution != exp.stop_at_first_solution {
+            format!(
+                "holds runs with stop_at_first_solution = {}, this invocation asks for {} (first-solution and \
+                 anytime costs must not mix): {fresh}",
+                r.stop_at_first_solution, exp.stop_at_first_solution
             )
         } else if config.is_some_and(|c| c.params != r.params) {
             format!("holds runs of `{}` with other parameter values than now: {fresh}", r.config)
@@ -251,6 +260,7 @@ pub fn assemble(plan: &RunPlan, result: RunResult, git_rev: &str, machine: &Mach
         seed: plan.seed,
         time_limit: plan.time_limit,
         iteration_limit: plan.iteration_limit,
+        stop_at_first_solution: plan.stop_at_first_solution,
         outcome: r.outcome,
         error: r.error,
         t_first: r.t_first,

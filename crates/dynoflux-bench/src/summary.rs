@@ -11,7 +11,9 @@
 //! "type 7" definition that numpy and R use by default).
 //!
 //! If a run id occurs more than once (records of a retried run), the last
-//! record counts.
+//! record counts. When runs stopped at their first solution
+//! (`stop_at_first_solution`), a footnote says that their c is a
+//! first-solution cost.
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -122,6 +124,9 @@ pub struct Summary {
     pub configs: Vec<String>,
     /// `cells[row][column]`; `None` where the matrix had no such runs.
     pub cells: Vec<Vec<Option<Cell>>>,
+    /// How many of the summarised runs stopped at their first solution
+    /// (`stop_at_first_solution`): their c is a first-solution cost.
+    pub first_solution_runs: usize,
 }
 
 /// Aggregates records (of one experiment, or merged shards of it).
@@ -151,7 +156,8 @@ pub fn summarize(records: &[RunRecord]) -> Summary {
         .iter()
         .map(|s| configs.iter().map(|c| groups.get(&(s.as_str(), c.as_str())).map(|g| cell(g))).collect())
         .collect();
-    Summary { scenarios, configs, cells }
+    let first_solution_runs = kept.iter().filter(|r| r.stop_at_first_solution).count();
+    Summary { scenarios, configs, cells, first_solution_runs }
 }
 
 fn cell(group: &[&RunRecord]) -> Cell {
@@ -226,7 +232,25 @@ impl Summary {
             "\nsr: successes/runs [95 % Wilson interval]; t_1, c: mean (median) over the successful runs; \
              bold: best in the row.\n",
         );
+        if let Some(note) = self.first_solution_note() {
+            out.push_str(&note);
+        }
         out
+    }
+
+    /// The footnote for runs that stopped at their first solution (`None`
+    /// when none did): their c is the first solution's cost.
+    pub fn first_solution_note(&self) -> Option<String> {
+        let runs: usize = self.cells.iter().flatten().flatten().map(|c| c.runs).sum();
+        let who = match self.first_solution_runs {
+            0 => return None,
+            k if k == runs => "all runs".to_owned(),
+            k => format!("{k} of {runs} runs"),
+        };
+        Some(format!(
+            "stop at first solution: {who} stopped at their first solution, so c is the first solution's cost, \
+             not an anytime cost.\n"
+        ))
     }
 
     /// One row per (scenario, configuration) with every statistic: runs,
@@ -274,7 +298,12 @@ impl Summary {
                 ]);
             }
         }
-        markdown_table(&rows)
+        let mut out = markdown_table(&rows);
+        if let Some(note) = self.first_solution_note() {
+            out.push('\n');
+            out.push_str(&note);
+        }
+        out
     }
 }
 

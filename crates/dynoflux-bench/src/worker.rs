@@ -4,12 +4,15 @@
 //! scenario and the primitives, checks that both still have the hashes they
 //! had when the experiment was planned, makes the planner with the plan's
 //! parameters, seeds `ChaCha8Rng::seed_from_u64(seed)`, runs `solve` under
-//! the time and iteration limits, re-checks the first and the best solution
+//! the time and iteration limits (and, with `stop_at_first_solution`, until
+//! its first solution), re-checks the first and the best solution
 //! with the scenario checker, saves the best trajectory, and prints a
 //! [`RunResult`] as one JSON line on stdout.
 //!
 //! Solutions found after the time limit (a planner overshooting it) do not
-//! count: the harness measures success within the limit.
+//! count: the harness measures success within the limit. With
+//! `stop_at_first_solution`, only the first solution counts (a planner that
+//! reports more before it stops does not change the record).
 //!
 //! A panic in the planner is not caught here: the process exits non-zero and
 //! the parent records an error with the stderr tail, exactly as for any
@@ -131,6 +134,9 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
     if let Some(n) = plan.iteration_limit {
         termination = termination.or_iterations(n);
     }
+    if plan.stop_at_first_solution {
+        termination = termination.or_first_solution();
+    }
     let mut rng = ChaCha8Rng::seed_from_u64(plan.seed);
     let problem = Problem { scenario: &scenario, model, library: &library };
     let setup_time = Some(since(started));
@@ -140,8 +146,13 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
     let wall_time = since(solve_started);
 
     let stats = RunStats::from(&outcome.stats);
-    let within: Vec<&Solution> = outcome.solutions.iter().filter(|s| s.found_at <= plan.time_limit).collect();
-    let trace: Vec<(f64, f64)> = outcome.trace.iter().copied().filter(|&(t, _)| t <= plan.time_limit).collect();
+    // With `stop_at_first_solution`, the run ends at its first solution:
+    // anything a planner reports after it does not count either.
+    let keep = if plan.stop_at_first_solution { 1 } else { usize::MAX };
+    let within: Vec<&Solution> =
+        outcome.solutions.iter().filter(|s| s.found_at <= plan.time_limit).take(keep).collect();
+    let trace: Vec<(f64, f64)> =
+        outcome.trace.iter().copied().filter(|&(t, _)| t <= plan.time_limit).take(keep).collect();
     let base = RunResult {
         outcome: RunOutcome::NoSolution,
         error: None,

@@ -198,6 +198,56 @@ fn resuming_completes_the_matrix_without_duplicates() {
 }
 
 #[test]
+fn stopping_at_the_first_solution_ends_each_run_there() {
+    let fx = Fixture::new("first");
+    let profile = fx.write("tiny.toml", TINY);
+    let p = profile.to_str().unwrap();
+    // The same matrix twice: anytime, then stopped at the first solution.
+    fx.bench_ok(&["run", "--profile", p, "--experiment", "anytime", "--no-summary"]);
+    let stdout = fx.bench_ok(&["run", "--profile", p, "--stop-at-first-solution"]);
+    let anytime: BTreeMap<String, RunRecord> =
+        fx.records("results/anytime/records.jsonl").into_iter().map(|r| (r.run_id.clone(), r)).collect();
+    let first = fx.records("results/tiny/records.jsonl");
+    assert_eq!((first.len(), anytime.len()), (8, 8));
+    for r in &first {
+        let a = &anytime[&r.run_id];
+        assert!(r.stop_at_first_solution && !a.stop_at_first_solution, "{r:?}");
+        let (iters, anytime_iters) = (r.stats.as_ref().unwrap().iterations, a.stats.as_ref().unwrap().iterations);
+        match r.planner.as_str() {
+            "test-forward" => {
+                assert_eq!(r.outcome, RunOutcome::Solved);
+                assert_eq!((a.trace.len(), r.trace.len()), (2, 1), "no second solution: {r:?}");
+                assert_eq!(r.cost_best, r.cost_first);
+                assert_eq!(r.cost_first, a.cost_first, "the same first solution");
+                assert!(iters < anytime_iters && iters < 400, "{iters} vs {anytime_iters}");
+            }
+            "test-none" => {
+                assert_eq!(r.outcome, RunOutcome::NoSolution);
+                assert_eq!((iters, anytime_iters), (400, 400), "no solution: the limits end the run");
+            }
+            other => panic!("unexpected planner {other}"),
+        }
+    }
+    assert!(stdout.contains("all runs stopped at their first solution"), "{stdout}");
+
+    // The profile key does the same (the records match the flag's) ...
+    let keyed = fx.write("keyed.toml", &TINY.replace("jobs = 2\n", "jobs = 2\nstop_at_first_solution = true\n"));
+    fx.bench_ok(&["run", "--profile", keyed.to_str().unwrap(), "--experiment", "keyed", "--no-summary"]);
+    assert_eq!(costs(&fx.records("results/keyed/records.jsonl")), costs(&first));
+    assert!(fx.records("results/keyed/records.jsonl").iter().all(|r| r.stop_at_first_solution));
+
+    // ... and resuming in the other mode is refused like another time limit, not mixed.
+    let out = fx.bench(&["run", "--profile", p, "--no-summary"]);
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("stop_at_first_solution = true, this invocation asks for false"), "{stderr}");
+    let out = fx.bench(&["run", "--profile", p, "--experiment", "anytime", "--stop-at-first-solution"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("stop_at_first_solution = false"), "{out:?}");
+    assert_eq!(fx.records("results/tiny/records.jsonl").len(), 8, "nothing was appended");
+}
+
+#[test]
 fn a_killed_experiment_resumes_without_duplicates() {
     let fx = Fixture::new("kill");
     // test-none with only a time limit runs for the whole 0.4 s: 8 runs on one

@@ -105,3 +105,31 @@ fn the_last_record_of_a_run_counts() {
     assert_eq!((ap.runs, ap.successes), (4, 4));
     assert!(close(ap.cost.unwrap().mean, 10.5));
 }
+
+#[test]
+fn runs_stopped_at_their_first_solution_are_noted_under_the_table() {
+    // The fixture predates the field: its records load as anytime runs.
+    let mut rs = records();
+    assert!(rs.iter().all(|r| !r.stop_at_first_solution));
+    let s = summarize(&rs);
+    assert_eq!((s.first_solution_runs, s.first_solution_note()), (0, None));
+    assert!(!s.markdown().contains("first solution") && !s.long_markdown().contains("first solution"));
+
+    for r in rs.iter_mut().filter(|r| r.scenario == "u/b") {
+        r.stop_at_first_solution = true;
+        r.cost_best = r.cost_first;
+        r.trace.truncate(1);
+        r.validate().unwrap();
+    }
+    let s = summarize(&rs);
+    let note = "stop at first solution: 4 of 12 runs stopped at their first solution, so c is the first solution's \
+                cost, not an anytime cost.";
+    assert_eq!(s.first_solution_runs, 4);
+    assert!(s.markdown().ends_with(&format!("{note}\n")), "{}", s.markdown());
+    assert!(s.long_markdown().ends_with(&format!("\n\n{note}\n")), "{}", s.long_markdown());
+
+    for r in &mut rs {
+        r.stop_at_first_solution = true;
+    }
+    assert!(summarize(&rs).markdown().contains("all runs stopped at their first solution"));
+}

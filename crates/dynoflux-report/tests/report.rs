@@ -236,6 +236,19 @@ fn inconsistent_records_are_errors_naming_the_key() {
 }
 
 #[test]
+fn fields_the_report_does_not_read_are_ignored() {
+    // dynoflux-bench records carry `stop_at_first_solution` (and may gain fields).
+    let line = std::fs::read_to_string(data("truncated.jsonl")).unwrap().lines().next().unwrap().to_owned();
+    let newer =
+        line.replace("\"iteration_limit\": null,", "\"iteration_limit\": null, \"stop_at_first_solution\": true,");
+    assert_ne!(newer, line);
+    let (old, _) = parse_records(&format!("{line}\n"), Path::new("x.jsonl"), Path::new("")).unwrap();
+    let (new, warnings) = parse_records(&format!("{newer}\n"), Path::new("x.jsonl"), Path::new("")).unwrap();
+    assert!(warnings.is_empty(), "{warnings:?}");
+    assert_eq!(new, old);
+}
+
+#[test]
 fn comparison_ratios_on_two_fixed_files() {
     // old: empty/alpha t_1 1.5, 2.5 (mean 2), c 18, 22 (mean 20), sr 2/2; wait/alpha 0/1.
     // new: empty/alpha t_1 1, c 15, sr 1/2; wait/alpha t_1 8, c 40, sr 1/1; empty/beta only in new.
