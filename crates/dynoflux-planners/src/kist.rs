@@ -18,7 +18,13 @@
 //!   rollout from the nearest time-consistent node, otherwise Expand with PROP
 //!   (the `ceil(log(|T| + 1))` nearest nodes try their best primitives rolled
 //!   out from the node itself; pieces that pass through the goal region rank
-//!   first);
+//!   first). A node whose tried pieces were all invalid in
+//!   `dead_end_failures` (4) such expansions is a dead end that PROP skips
+//!   from then on ([`DeadEnds`]; random rollouts still start from it). On the
+//!   rotor the nearest nodes of a target were mostly tilted, falling states:
+//!   97.5 % of the tried pieces were invalid and the forward tree had 2 000 to
+//!   3 000 nodes after 15 s; with the rule it has 6 000 to 9 000 and the double
+//!   ceiling was solved within 20 s with 4 of 5 seeds instead of 2;
 //! - reverse: Expand with BEST.
 //!
 //! No connection is attempted: the trees count as connected when a new node
@@ -67,7 +73,7 @@ use crate::params::{
 use crate::planner::{Planner, Problem};
 use crate::repair::checked_solution;
 use crate::rollout::{
-    Added, ForwardCheck, GrownTrees, Priority, Target, add_piece, branch_controls, default_rollout_duration,
+    Added, DeadEnds, ForwardCheck, GrownTrees, Priority, Target, add_piece, branch_controls, default_rollout_duration,
     expand_prop, prop_candidates, random_rollout,
 };
 use crate::sampler::TimeWindow;
@@ -128,6 +134,15 @@ pub const KIST_PARAMS: &[ParamSpec] = &[
         doc: "probability that a forward expansion is a random action rollout",
     },
     ROLLOUT_T_MAX,
+    ParamSpec {
+        name: "dead_end_failures",
+        unit: "attempts",
+        default: 4.0,
+        min: 0.0,
+        max: 1e4,
+        integer: true,
+        doc: "failed PROP attempts (no valid piece) after which a forward node is no longer expanded by PROP (0: never)",
+    },
     ParamSpec {
         name: "queue_size",
         unit: "states",
@@ -334,6 +349,7 @@ impl Kist {
         let goal_bias = p.get("goal_bias");
         let p_other = p.get("p_other");
         let t_max = p.get_or_robot_default("rollout_t_max", || default_rollout_duration(problem.model));
+        let mut dead = DeadEnds::new(p.get("dead_end_failures").min(f64::from(u16::MAX)) as u16);
         let completion = Completion {
             problem,
             delta,
@@ -403,7 +419,7 @@ impl Kist {
                     near.first()
                         .and_then(|&v| random_rollout(&mut fwd, &check, v, &target, 1, t_max, delta, rng, &mut stats))
                 } else {
-                    expand_prop(&mut fwd, &check, problem.library, &target, delta, max_tries, &mut stats)
+                    expand_prop(&mut fwd, &check, problem.library, &target, delta, max_tries, &mut dead, &mut stats)
                 };
                 let Some(added) = added else { continue };
                 last_forward = Some(added.node);

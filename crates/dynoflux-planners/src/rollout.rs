@@ -307,6 +307,23 @@ pub fn prop_from(
     max_tries: usize,
     stats: &mut Stats,
 ) -> Option<Added> {
+    prop_attempt(tree, check, library, node, target, delta, max_tries, stats).0
+}
+
+/// [`prop_from`], also telling whether any tried piece was valid (a node
+/// whose tried pieces were all invalid failed this attempt; one whose valid
+/// pieces were all duplicates did not).
+#[allow(clippy::too_many_arguments)]
+fn prop_attempt(
+    tree: &mut SpaceTimeTree,
+    check: &ForwardCheck<'_>,
+    library: &MotionLibrary<'_>,
+    node: u32,
+    target: &Target<'_>,
+    delta: f64,
+    max_tries: usize,
+    stats: &mut Stats,
+) -> (Option<Added>, bool) {
     let model = check.model;
     let nx = model.nx();
     let q = tree.q(node).to_vec();
@@ -321,6 +338,7 @@ pub fn prop_from(
         })
         .collect();
     scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let mut valid = false;
     for (_, i, states) in scored.into_iter().take(max_tries) {
         stats.primitive_applications += 1;
         let checked = check.check(&states, step, stats);
@@ -328,17 +346,60 @@ pub fn prop_from(
         if checked.steps < n && !checked.goal {
             continue;
         }
+        valid = true;
         let controls = library.set.primitives[i as usize].controls();
         if let Some(added) = add_piece(tree, model, node, controls, &states, checked, delta) {
-            return Some(added);
+            return (Some(added), true);
         }
     }
-    None
+    (None, valid)
+}
+
+/// The forward nodes that PROP no longer expands. A node becomes a dead end
+/// after `limit` PROP attempts in which none of its tried pieces was valid:
+/// typically a state from which every primitive crashes (a tilted, falling
+/// rotor; a car nose to a wall). Without the rule the nearest nodes of a
+/// target are often such states and every expansion spends its
+/// `k * max_tries` rollouts on them: in 15 s on the rotor's small ceiling
+/// 97.5 % of the tried pieces were invalid. Random action rollouts ignore
+/// the rule, so every node can still be expanded (the planners'
+/// probabilistic completeness rests on them). `limit = 0` turns it off.
+#[derive(Clone, Debug, Default)]
+pub struct DeadEnds {
+    failures: Vec<u16>,
+    limit: u16,
+}
+
+impl DeadEnds {
+    /// Dead ends after `limit` failed attempts (0: never).
+    pub fn new(limit: u16) -> Self {
+        Self { failures: Vec::new(), limit }
+    }
+
+    /// Whether PROP skips `node`.
+    pub fn is_dead(&self, node: u32) -> bool {
+        self.limit > 0 && self.failures.get(node as usize).is_some_and(|&f| f >= self.limit)
+    }
+
+    /// The number of dead-end nodes.
+    pub fn count(&self) -> usize {
+        if self.limit == 0 { 0 } else { self.failures.iter().filter(|&&f| f >= self.limit).count() }
+    }
+
+    fn record_failure(&mut self, node: u32) {
+        let i = node as usize;
+        if self.failures.len() <= i {
+            self.failures.resize(i + 1, 0);
+        }
+        self.failures[i] = self.failures[i].saturating_add(1);
+    }
 }
 
 /// Expand(T, target) with PROP on a feasible tree: the
 /// `ceil(log(|T| + 1))` nearest time-consistent nodes to the target's anchor
-/// try [`prop_from`] in turn; the first added node is returned.
+/// that are not dead ends try [`prop_from`] in turn; the first added node is
+/// returned. A node whose tried pieces were all invalid counts one failure
+/// in `dead`.
 #[allow(clippy::too_many_arguments)]
 pub fn expand_prop(
     tree: &mut SpaceTimeTree,
@@ -347,13 +408,28 @@ pub fn expand_prop(
     target: &Target<'_>,
     delta: f64,
     max_tries: usize,
+    dead: &mut DeadEnds,
     stats: &mut Stats,
 ) -> Option<Added> {
     let k = expand_k(tree.len());
     let (q, step) = target.anchor();
     let mut neighbours = Vec::new();
-    tree.nearest_consistent(check.model, q, step, k, &mut neighbours);
-    neighbours.into_iter().find_map(|nb| prop_from(tree, check, library, nb, target, delta, max_tries, stats))
+    // Look further when dead ends may have to be skipped; the first `k` live
+    // ones are then the same as without the rule while none is dead.
+    let query = if dead.limit > 0 { 4 * k } else { k };
+    tree.nearest_consistent(check.model, q, step, query, &mut neighbours);
+    neighbours.retain(|&nb| !dead.is_dead(nb));
+    neighbours.truncate(k);
+    for nb in neighbours {
+        let (added, valid) = prop_attempt(tree, check, library, nb, target, delta, max_tries, stats);
+        if added.is_some() {
+            return added;
+        }
+        if !valid {
+            dead.record_failure(nb);
+        }
+    }
+    None
 }
 
 /// The controls from the root to `node` (flat), or `None` if an edge on the
@@ -414,6 +490,60 @@ mod tests {
             assert_eq!(m.control_violation(&c[..2]), 0.0);
         }
         assert!(longest >= 18, "durations should spread up to t_max");
+    }
+
+    /// A unicycle boxed in by four walls 1 mm from its 0.5 m x 0.25 m body:
+    /// every piece towards a target ahead hits a wall, so each PROP attempt
+    /// from the root fails.
+    #[test]
+    fn a_node_whose_pieces_all_fail_becomes_a_dead_end_that_prop_skips() {
+        use crate::tree::{SpaceTimeMetric, TreeDirection};
+        use dynoflux_collision::{Motion, Obstacle, Shape};
+        use dynoflux_primitives::generator::random::{RandomParams, generate_random_set};
+        let m = RobotKind::Unicycle1.model();
+        let set = generate_random_set(m.as_ref(), &RandomParams::for_robot(RobotKind::Unicycle1), 3, 200).unwrap();
+        let library = MotionLibrary::new(set, m.as_ref()).unwrap();
+        let wall = |size: [f64; 2], x: f64, y: f64| {
+            Obstacle::new(Shape::new_box(size).unwrap(), Motion::Static { pose: [x, y, 0.0] }).unwrap()
+        };
+        let (gx, gy) = (0.25 + 0.001 + 0.05, 0.125 + 0.001 + 0.05);
+        let walls = vec![
+            wall([0.1, 1.0], 1.0 - gx, 1.0),
+            wall([0.1, 1.0], 1.0 + gx, 1.0),
+            wall([1.0, 0.1], 1.0, 1.0 - gy),
+            wall([1.0, 0.1], 1.0, 1.0 + gy),
+        ];
+        let world = World::new([0.0, 0.0], [2.0, 2.0], walls).unwrap();
+        let goal = [1.0, 1.05, 1.0];
+        let check =
+            ForwardCheck { model: m.as_ref(), world: &world, goal: &goal, goal_tolerance: 0.01, best_steps: None };
+        let ahead = [1.8, 1.0, 0.0];
+        let target = Target::State { q: &ahead, step: 40 };
+        let grow = |limit: u16| {
+            let mut tree = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), 3);
+            tree.add(&[1.0, 1.0, 0.0], 0, None, Edge::Root).unwrap();
+            let mut dead = DeadEnds::new(limit);
+            let mut stats = Stats::default();
+            let mut tried = Vec::new();
+            for _ in 0..5 {
+                let before = stats.primitive_applications;
+                let added = expand_prop(&mut tree, &check, &library, &target, 0.3, 16, &mut dead, &mut stats);
+                assert!(added.is_none(), "a piece from the boxed-in root was valid");
+                tried.push(stats.primitive_applications - before);
+            }
+            (tried, dead)
+        };
+        // With the rule, the root is tried 3 times, then skipped.
+        let (tried, dead) = grow(3);
+        assert!(tried[..3].iter().all(|&n| n > 0), "{tried:?}");
+        assert_eq!(tried[3..], [0, 0]);
+        assert!(dead.is_dead(0));
+        assert_eq!(dead.count(), 1);
+        // Without it, every expansion tries the root again.
+        let (tried, dead) = grow(0);
+        assert!(tried.iter().all(|&n| n > 0), "{tried:?}");
+        assert!(!dead.is_dead(0));
+        assert_eq!(dead.count(), 0);
     }
 
     #[test]
