@@ -292,6 +292,17 @@ impl Target<'_> {
     }
 }
 
+/// What one PROP attempt from a node gave.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PropAttempt {
+    /// The added node, if any.
+    pub added: Option<Added>,
+    /// Whether any tried piece was valid: a node whose tried pieces were all
+    /// invalid failed the attempt; one whose valid pieces were all
+    /// duplicates did not.
+    pub any_valid: bool,
+}
+
 /// PROP from one node: the applicable primitives' controls are rolled out
 /// from `node`, ranked by their distance to `target`, and the first (of at
 /// most `max_tries`) whose whole rollout is valid (or that enters the goal
@@ -306,24 +317,7 @@ pub fn prop_from(
     delta: f64,
     max_tries: usize,
     stats: &mut Stats,
-) -> Option<Added> {
-    prop_attempt(tree, check, library, node, target, delta, max_tries, stats).0
-}
-
-/// [`prop_from`], also telling whether any tried piece was valid (a node
-/// whose tried pieces were all invalid failed this attempt; one whose valid
-/// pieces were all duplicates did not).
-#[allow(clippy::too_many_arguments)]
-fn prop_attempt(
-    tree: &mut SpaceTimeTree,
-    check: &ForwardCheck<'_>,
-    library: &MotionLibrary<'_>,
-    node: u32,
-    target: &Target<'_>,
-    delta: f64,
-    max_tries: usize,
-    stats: &mut Stats,
-) -> (Option<Added>, bool) {
+) -> PropAttempt {
     let model = check.model;
     let nx = model.nx();
     let q = tree.q(node).to_vec();
@@ -349,10 +343,10 @@ fn prop_attempt(
         valid = true;
         let controls = library.set.primitives[i as usize].controls();
         if let Some(added) = add_piece(tree, model, node, controls, &states, checked, delta) {
-            return (Some(added), true);
+            return PropAttempt { added: Some(added), any_valid: true };
         }
     }
-    (None, valid)
+    PropAttempt { added: None, any_valid: valid }
 }
 
 /// The forward nodes that PROP no longer expands. A node becomes a dead end
@@ -421,11 +415,11 @@ pub fn expand_prop(
     neighbours.retain(|&nb| !dead.is_dead(nb));
     neighbours.truncate(k);
     for nb in neighbours {
-        let (added, valid) = prop_attempt(tree, check, library, nb, target, delta, max_tries, stats);
-        if added.is_some() {
-            return added;
+        let attempt = prop_from(tree, check, library, nb, target, delta, max_tries, stats);
+        if attempt.added.is_some() {
+            return attempt.added;
         }
-        if !valid {
+        if !attempt.any_valid {
             dead.record_failure(nb);
         }
     }

@@ -356,7 +356,8 @@ impl StGbrrt {
                         None => Target::Goal { q: problem.goal(), step: ts },
                         Some(_) => Target::State { q: &tq, step: ts },
                     };
-                    let added = prop_from(&mut fwd, &check, problem.library, v, &target, delta, max_tries, &mut stats);
+                    let added =
+                        prop_from(&mut fwd, &check, problem.library, v, &target, delta, max_tries, &mut stats).added;
                     if added.is_some() {
                         guidance.reuse(v, repeats);
                     }
