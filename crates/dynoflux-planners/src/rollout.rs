@@ -306,7 +306,8 @@ pub struct PropAttempt {
 /// PROP from one node: the applicable primitives' controls are rolled out
 /// from `node`, ranked by their distance to `target`, and the first (of at
 /// most `max_tries`) whose whole rollout is valid (or that enters the goal
-/// region on the way) and is no duplicate is added.
+/// region on the way) and is no duplicate is added. The [`PropAttempt`]
+/// tells the added node and whether any tried piece was valid.
 #[allow(clippy::too_many_arguments)]
 pub fn prop_from(
     tree: &mut SpaceTimeTree,
