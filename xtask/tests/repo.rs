@@ -153,3 +153,118 @@ fn ci_runs_the_readme_test_command() {
         .expect("README.md gives a `cargo test` command on its own line");
     assert!(ci.lines().any(|l| l.trim() == line), ".ci/run does not run README's test command `{line}`");
 }
+
+/// A path written in a file: where it starts in the text and how it reads.
+#[derive(Debug, PartialEq)]
+struct OutsidePath {
+    line: usize,
+    path: String,
+    why: &'static str,
+}
+
+/// Characters that can be part of a path token in source or prose.
+fn is_path_char(c: char) -> bool {
+    c.is_ascii_alphanumeric() || matches!(c, '.' | '/' | '_' | '-')
+}
+
+/// The paths in `text` (the contents of the tracked file `file`, relative to
+/// the repository root) that lead outside the repository: a `../` chain that
+/// climbs above the root from the file's folder and from its crate's root
+/// (paths in Rust code are often relative to `CARGO_MANIFEST_DIR`), an
+/// absolute path into a home or work folder, or the developers' `shared/`
+/// folder, which clones do not have.
+fn outside_paths(file: &str, text: &str) -> Vec<OutsidePath> {
+    let parts: Vec<&str> = file.split('/').collect();
+    let file_depth = parts.len() - 1;
+    // The crate root: crates/<name>/ or xtask/.
+    let crate_depth = match parts.first() {
+        Some(&"crates") if parts.len() > 2 => 2,
+        Some(&"xtask") if parts.len() > 1 => 1,
+        _ => file_depth,
+    };
+    let bases = [file_depth, crate_depth];
+    let absolute: Vec<String> = ["work", "home", "root", "Users"].iter().map(|d| format!("/{d}/")).collect();
+    let developers_folder = ["spec/", "reference/", "paper/", "stack.md", "style.md"];
+    let mut found = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let chars: Vec<char> = line.chars().collect();
+        let mut i = 0;
+        while i < chars.len() {
+            if !is_path_char(chars[i]) {
+                i += 1;
+                continue;
+            }
+            let start = i;
+            while i < chars.len() && is_path_char(chars[i]) {
+                i += 1;
+            }
+            let token: String = chars[start..i].iter().collect();
+            let token = token.trim_start_matches('/').to_owned();
+            let rest = token.trim_start_matches("../");
+            let ups = (token.len() - rest.len()) / 3;
+            let mut why = None;
+            if ups > 0 && bases.iter().all(|&depth| ups > depth) {
+                why = Some("climbs above the repository root");
+            } else if ups > 0 && rest.starts_with("shared/") && bases.iter().all(|&depth| ups >= depth) {
+                why = Some("names the developers' shared/ folder, which a clone does not have");
+            } else if developers_folder.iter().any(|d| token.starts_with(&format!("shared/{d}"))) {
+                why = Some("names the developers' shared/ folder, which a clone does not have");
+            }
+            let whole: String = chars[start..i].iter().collect();
+            if absolute.iter().any(|a| whole.starts_with(a.as_str())) {
+                why = Some("is an absolute path on one machine");
+            }
+            if let Some(why) = why {
+                found.push(OutsidePath { line: n + 1, path: whole, why });
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn the_path_scanner_finds_paths_outside_the_repository() {
+    let up3 = "../".repeat(3);
+    let bad = format!("let d = concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/{up3}shared/reference/x\");");
+    assert_eq!(outside_paths("crates/a/tests/t.rs", &bad).len(), 1, "{bad}");
+    let climbs = format!("see {}elsewhere/file", "../".repeat(4));
+    assert_eq!(outside_paths("crates/a/tests/t.rs", &climbs).len(), 1);
+    let absolute = format!("open(\"/{}/me/data.yaml\")", "home");
+    assert_eq!(outside_paths("xtask/src/main.rs", &absolute).len(), 1);
+    let spec = format!("the contract is {}spec/robots.md", "shared/");
+    assert_eq!(outside_paths("crates/a/src/lib.rs", &spec).len(), 1);
+    // Paths that stay inside: relative to the crate root or the file's folder.
+    let fine = "join(\"../../tests/data/dynobench\"); include_str!(\"../profiles/quick.toml\"); a/b";
+    assert_eq!(outside_paths("crates/a/tests/t.rs", fine), vec![]);
+    assert_eq!(outside_paths("crates/a/src/profile.rs", "include_str!(\"../profiles/quick.toml\")"), vec![]);
+}
+
+/// A clone must be whole: no tracked file outside `docs/` may name a path
+/// outside the repository (issue: the tests once read a folder beside the
+/// checkout). The Dynobench copies are upstream data and are not scanned.
+#[test]
+fn no_tracked_file_names_a_path_outside_the_repository() {
+    let out = Command::new("git").args(["ls-files", "-z"]).current_dir(root()).output().expect("git ls-files runs");
+    assert!(out.status.success(), "git ls-files failed: {}", String::from_utf8_lossy(&out.stderr));
+    let files: Vec<String> = out
+        .stdout
+        .split(|&b| b == 0)
+        .filter(|s| !s.is_empty())
+        .map(|s| String::from_utf8_lossy(s).into_owned())
+        .collect();
+    assert!(files.len() > 100, "git ls-files listed only {} files", files.len());
+    let mut problems = Vec::new();
+    let mut scanned = 0;
+    for file in &files {
+        if file.starts_with("docs/") || file.starts_with("tests/data/dynobench/") || file == "Cargo.lock" {
+            continue;
+        }
+        let Ok(text) = std::fs::read_to_string(root().join(file)) else { continue };
+        scanned += 1;
+        for p in outside_paths(file, &text) {
+            problems.push(format!("{file}:{}: `{}` {}", p.line, p.path, p.why));
+        }
+    }
+    assert!(scanned > 100, "scanned only {scanned} text files");
+    assert!(problems.is_empty(), "paths outside the repository:\n{}", problems.join("\n"));
+}

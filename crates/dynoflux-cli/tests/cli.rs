@@ -9,7 +9,7 @@ use dynoflux_scenario::{Scenario, Trajectory};
 const BIN: &str = env!("CARGO_BIN_EXE_dynoflux");
 
 fn reference(name: &str) -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/dynobench")).join(name)
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/dynobench")).join(name)
 }
 
 /// A fresh scratch folder for one test, removed when dropped.

@@ -5,7 +5,7 @@ use dynoflux_collision::{Motion, Obstacle, Shape, World};
 use dynoflux_dynamics::RobotKind;
 use serde::Deserialize;
 
-const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/dynobench");
+const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/dynobench");
 
 #[derive(Deserialize)]
 struct Problem {

@@ -1,6 +1,6 @@
 //! Feasibility-driven, box-constrained DDP with time-dependent collision
 //! costs: turns discontinuity-bounded paths into dynamically feasible
-//! trajectories (planners.md section 5), and solves the time-optimal
+//! trajectories (the paper's repair step), and solves the time-optimal
 //! primitive generator's problems.
 //!
 //! What goes in: a model implementing [`dynoflux_dynamics::Dynamics`]

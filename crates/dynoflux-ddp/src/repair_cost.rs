@@ -1,4 +1,4 @@
-//! The repair cost of planners.md section 5: control regularisation,
+//! The repair cost of the planners' DDP repair: control regularisation,
 //! time-dependent collision hinge, state-bound hinge, the car's hitch hinge
 //! and the terminal goal cost.
 
@@ -33,7 +33,7 @@ pub struct HitchPenalty {
 }
 
 /// Weights of [`RepairCost`]; [`CostWeights::for_model_id`] gives the per-robot
-/// defaults of planners.md section 5.
+/// defaults of the planners' repair.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CostWeights {
     /// `w_u` of `0.5 * ||w_u (u - u_ref)||^2` per node: 0.2 (unicycle1), 0.5
@@ -162,7 +162,7 @@ pub enum RepairCostError {
     },
 }
 
-/// The repair cost of planners.md section 5, for one model, goal, world box
+/// The repair cost of the planners' DDP repair, for one model, goal, world box
 /// and (optional) collision field.
 ///
 /// Running cost at node `k` (time `t_k`):

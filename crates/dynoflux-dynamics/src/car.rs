@@ -1,4 +1,4 @@
-//! `car1_v0`: a car pulling one trailer (robots.md section 3).
+//! `car1_v0`: a car pulling one trailer (Dynobench's `car1_v0`).
 
 use std::f64::consts::{FRAC_PI_4, PI};
 

@@ -5,8 +5,8 @@
 //! distance `d_Q`, the lower-bound time `t_lb`, invariance (how a canonical
 //! motion primitive is moved to a state), uniform sampling from a caller's RNG
 //! and the collision footprint (plain boxes; this crate knows nothing about
-//! obstacles). The contract is `shared/spec/robots.md`; the replay tests check
-//! it against Dynobench's own solution files.
+//! obstacles). The contract is Dynobench's model definitions; the replay tests check
+//! it against Dynobench's own solution files (`tests/data/dynobench/`).
 //!
 //! Frames and units: world frame x right, y up, angles counter-clockwise from
 //! +x; metres, seconds, radians.

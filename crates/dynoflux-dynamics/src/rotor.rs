@@ -1,4 +1,4 @@
-//! `quad2d_v0`: the planar bi-rotor (robots.md section 4).
+//! `quad2d_v0`: the planar bi-rotor (Dynobench's `quad2d_v0`).
 
 use std::f64::consts::PI;
 

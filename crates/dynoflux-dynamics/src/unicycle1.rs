@@ -1,4 +1,4 @@
-//! `unicycle1_v0`: the first-order unicycle (robots.md section 1).
+//! `unicycle1_v0`: the first-order unicycle (Dynobench's `unicycle1_v0`).
 
 use nalgebra::DMatrix;
 use rand_core::Rng;

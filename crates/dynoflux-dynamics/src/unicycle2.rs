@@ -1,4 +1,4 @@
-//! `unicycle2_v0`: the second-order unicycle (robots.md section 2).
+//! `unicycle2_v0`: the second-order unicycle (Dynobench's `unicycle2_v0`).
 
 use nalgebra::DMatrix;
 use rand_core::Rng;

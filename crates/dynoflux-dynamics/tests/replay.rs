@@ -1,9 +1,9 @@
 //! Replays Dynobench's optimised solutions one step at a time.
 //!
-//! The files live in `shared/reference/dynobench` beside the checkout (in CI
-//! too). They print 6 significant digits, so each one-step prediction is
+//! The files are unchanged copies in `tests/data/dynobench/` at the
+//! repository root (provenance in its README). They print 6 significant digits, so each one-step prediction is
 //! compared per component within 2.5e-5 (angles on SO(2)); a wrong integrator
-//! misses by factors of 100 or more (robots.md section 7).
+//! misses by factors of 100 or more.
 
 use std::path::PathBuf;
 
@@ -18,12 +18,12 @@ struct Solution {
 }
 
 fn reference_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference/dynobench")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/dynobench")
 }
 
 fn solution_files() -> Vec<(RobotKind, PathBuf)> {
     let mut out = Vec::new();
-    for entry in std::fs::read_dir(reference_dir()).expect("shared/reference/dynobench must be beside the checkout") {
+    for entry in std::fs::read_dir(reference_dir()).expect("tests/data/dynobench is part of the repository") {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         if let Some(stem) = name.strip_suffix("__solution.yaml") {

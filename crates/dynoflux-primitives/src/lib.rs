@@ -1,6 +1,5 @@
 //! Motion primitives for DynoFluxBench: generation, spread ordering, a
-//! versioned file format and exact lookup (`shared/spec/planners.md`
-//! sections 2.3 and 6).
+//! versioned file format and exact lookup.
 //!
 //! A [`Primitive`] is a feasible rollout of a model (`n` controls, `n + 1`
 //! states, step `dt`) stored in canonical form: its first state has the

@@ -1,4 +1,4 @@
-//! The independent trajectory checker (shared/spec/planners.md section 7).
+//! The independent trajectory checker.
 //!
 //! Every solution a planner reports, and every witness, goes through
 //! [`check`]. It uses only the dynamics model and the collision world, never
@@ -109,7 +109,7 @@ impl CheckReport {
         self.problem.is_none() && self.measures().iter().all(|(_, m)| m.ok())
     }
 
-    /// The measures with their names, in the order of planners.md section 7.
+    /// The measures with their names, in the order the report prints them.
     pub fn measures(&self) -> [(&'static str, &Measure); 9] {
         [
             ("dt error [s]", &self.dt_error),

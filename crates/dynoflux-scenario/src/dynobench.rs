@@ -1,4 +1,4 @@
-//! Import of Dynobench problem YAML (robots.md section 6.1) into a `ScenarioSpec`.
+//! Import of Dynobench problem YAML (Dynobench's `envs/<model>/<env>.yaml`) into a `ScenarioSpec`.
 //!
 //! Dynobench reads only `name`, `environment` (`min`, `max`, `obstacles` with
 //! `type`, `center`, `size`) and `robots` (`type`, `start`, `goal`) and
@@ -15,7 +15,7 @@ use crate::error::{ErrorKind, ImportError, InputError};
 use crate::spec::{ObstacleSpec, ScenarioSpec, ShapeSpec, WorldSpec};
 
 /// The goal tolerance given to imported problems unless told otherwise
-/// (scenarios.md section 1).
+/// (docs/scenario-format.md).
 pub const DEFAULT_IMPORT_GOAL_TOLERANCE: f64 = 0.3;
 
 #[derive(Deserialize)]

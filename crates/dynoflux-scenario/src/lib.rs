@@ -12,7 +12,7 @@
 //!   errors), and its TOML writer ([`ScenarioSpec::to_toml_string`]).
 //! - `scenario`: [`Scenario`], validation of a spec against the model and the world.
 //! - `trajectory`: [`Trajectory`] files (load, atomic save, Dynobench solutions).
-//! - `check`: [`check`], the checker of shared/spec/planners.md section 7.
+//! - `check`: [`check`], the independent checker (docs/trajectory-format.md).
 //! - `dynobench`: [`import_dynobench`], Dynobench problem YAML to a spec.
 //! - `render`: [`render_svg`], one panel per time.
 //! - `error`: [`InputError`] (alias [`ScenarioError`], ...): file, key, reason.

@@ -1,6 +1,6 @@
 //! The validated scenario: robot, start, goal, tolerance and a collision
 //! `World`, built from a `ScenarioSpec` by checking every rule of
-//! shared/spec/scenarios.md section 2 that can be checked without a planner.
+//! docs/scenario-format.md that can be checked without a planner.
 
 use std::fmt;
 use std::path::{Path, PathBuf};

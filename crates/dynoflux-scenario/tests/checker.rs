@@ -8,7 +8,7 @@ use dynoflux_dynamics::{Dynamics, RobotKind};
 use dynoflux_scenario::{DEFAULT_IMPORT_GOAL_TOLERANCE, Scenario, ScenarioSpec, Trajectory, check, import_dynobench};
 
 fn reference_dir() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/reference/dynobench"))
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/dynobench"))
 }
 
 /// (problem stem, scenario, solution) for every problem with a stored solution.
@@ -41,7 +41,7 @@ fn reference_pairs() -> Vec<(String, Scenario, Trajectory)> {
 #[test]
 fn reference_solutions_pass_on_their_imported_problems() {
     let pairs = reference_pairs();
-    assert!(pairs.len() >= 8, "found {} reference pairs", pairs.len());
+    assert_eq!(pairs.len(), 9, "expected the nine shipped Dynobench problem and solution pairs");
     for (stem, scenario, traj) in &pairs {
         let report = check(scenario, traj);
         assert!(report.is_valid(), "{stem}:\n{report}");

@@ -1,4 +1,4 @@
-//! The time-optimal generator (Dynoplan's method, planners.md section 6).
+//! The time-optimal generator (Dynoplan's method).
 //!
 //! One draw: a canonical start ([`canonical_start`]) and a goal drawn with
 //! `Dynamics::sample_state` in the position box `[-goal_box, goal_box]^2`
