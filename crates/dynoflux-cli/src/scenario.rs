@@ -1,9 +1,11 @@
-//! `dynoflux scenario check` and `dynoflux scenario import-dynobench`.
+//! `dynoflux scenario check`, `dynoflux scenario bound` and
+//! `dynoflux scenario import-dynobench`.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::Subcommand;
+use dynoflux_scenario::bound::{BoundOptions, arrival_lower_bound};
 use dynoflux_scenario::{DEFAULT_IMPORT_GOAL_TOLERANCE, Scenario, check, import_dynobench};
 
 use crate::trajectory_file;
@@ -11,12 +13,26 @@ use crate::trajectory_file;
 /// The `scenario` subcommands.
 #[derive(Subcommand)]
 pub(crate) enum Command {
-    /// Validate scenario files (and the witness each names); one line per file.
-    /// Exits 0 only if all are valid.
+    /// Validate scenario files: the file itself, the witness it names (must
+    /// pass the checker), its static witness (must pass without the moving
+    /// obstacles and fail with them) and its `earliest_arrival` claim (must
+    /// not exceed the certified arrival-time bound). One line per file; exits
+    /// 0 only if all are valid.
     Check {
         /// Scenario files (TOML).
         #[arg(required = true)]
         files: Vec<PathBuf>,
+    },
+    /// Print the certified lower bound on the arrival time (and cost) of each
+    /// instance, with and without its moving obstacles, in seconds.
+    Bound {
+        /// Scenario files (TOML).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// One JSON object per line: `file`, `name`, `t_lb`, `t_lb_static`,
+        /// `reached`, `t_free`, `slab`, `cell`, `millis`.
+        #[arg(long)]
+        json: bool,
     },
     /// Convert a Dynobench problem YAML into a scenario file (TOML).
     ImportDynobench {
@@ -37,6 +53,7 @@ pub(crate) enum Command {
 pub(crate) fn run(cmd: &Command) -> anyhow::Result<bool> {
     match cmd {
         Command::Check { files } => Ok(check_files(files)),
+        Command::Bound { files, json } => Ok(bound_files(files, *json)),
         Command::ImportDynobench { problem, output, goal_tolerance, name } => {
             import(problem, output, *goal_tolerance, name.as_deref())
         }
@@ -85,8 +102,95 @@ fn check_files(files: &[PathBuf]) -> bool {
                         }
                     }
                 }
+                if let Err(why) = check_static_witness(&s) {
+                    all_ok = false;
+                    line = format!("FAIL {}: {why}", path.display());
+                } else if s.static_witness_path().is_some() {
+                    line.push_str(", static witness ok");
+                }
+                if let Some(claim) = s.earliest_arrival() {
+                    let b = arrival_lower_bound(&s, &BoundOptions::default());
+                    if b.t_lb + 1e-9 < claim {
+                        all_ok = false;
+                        line = format!(
+                            "FAIL {}: earliest_arrival = {claim} s is not certified: the bound is {} s",
+                            path.display(),
+                            b.t_lb
+                        );
+                    } else {
+                        line.push_str(&format!(", earliest arrival {claim} s certified (bound {} s)", b.t_lb));
+                    }
+                }
                 println!("{line}");
             }
+        }
+    }
+    all_ok
+}
+
+/// The static witness must pass the checker on the instance without its
+/// moving obstacles and fail it on the real instance.
+fn check_static_witness(s: &Scenario) -> Result<(), String> {
+    let Some(w) = s.static_witness_path() else { return Ok(()) };
+    let traj = trajectory_file::load(w, s.robot()).map_err(|e| format!("static witness: {e:#}"))?;
+    let without = s.without_moving_obstacles();
+    let report = check(&without, &traj);
+    if !report.is_valid() {
+        return Err(format!(
+            "static witness {} fails without the moving obstacles: {}",
+            w.display(),
+            report.failures().join(", ")
+        ));
+    }
+    if check(s, &traj).is_valid() {
+        return Err(format!(
+            "static witness {} passes with the moving obstacles: they do not matter to it",
+            w.display()
+        ));
+    }
+    Ok(())
+}
+
+fn bound_files(files: &[PathBuf], json: bool) -> bool {
+    let mut all_ok = true;
+    for path in files {
+        let s = match Scenario::load(path) {
+            Ok(s) => s,
+            Err(e) => {
+                all_ok = false;
+                eprintln!("FAIL {e}");
+                continue;
+            }
+        };
+        let clock = std::time::Instant::now();
+        let b = arrival_lower_bound(&s, &BoundOptions::default());
+        let st = arrival_lower_bound(&s, &BoundOptions { static_only: true, ..BoundOptions::default() });
+        let millis = clock.elapsed().as_secs_f64() * 1e3;
+        if json {
+            let obj = serde_json::json!({
+                "file": path.display().to_string(),
+                "name": s.name(),
+                "t_lb": b.t_lb,
+                "t_lb_static": st.t_lb,
+                "reached": b.reached,
+                "t_free": b.t_free,
+                "slab": b.slab,
+                "cell": b.cell,
+                "millis": millis,
+            });
+            println!("{obj}");
+        } else {
+            let not = if b.reached { "" } else { " (goal not reached before the horizon)" };
+            println!(
+                "{}: T_lb = {:.2} s{not}, static {:.2} s, free space {:.2} s (slab {:.2} s, cell {:.4} m, {:.0} ms)",
+                s.name(),
+                b.t_lb,
+                st.t_lb,
+                b.t_free,
+                b.slab,
+                b.cell,
+                millis
+            );
         }
     }
     all_ok

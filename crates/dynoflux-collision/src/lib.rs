@@ -18,6 +18,8 @@
 //!   `box_box.rs`, `box_polygon.rs`, `box_circle.rs`.
 //! - `world.rs`: [`World`] (bounds + obstacles) and its queries, returning
 //!   [`Proximity`] for distances.
+//! - `point.rs`: point queries for point relaxations of the robot
+//!   ([`Obstacle::point_signed_distance`], [`Obstacle::max_point_speed`]).
 //!
 //! The narrow phase is written here rather than called through parry's
 //! dynamic shape queries: the robot is always a box, so the pairs are few and
@@ -47,11 +49,13 @@ mod broad;
 mod motion;
 mod narrow;
 mod obstacle;
+mod point;
 mod shape;
 mod world;
 
 pub use aabb::Aabb;
 pub use motion::{After, Motion, MotionError};
 pub use obstacle::Obstacle;
+pub use point::PlacedObstacle;
 pub use shape::{CIRCLE_DRAW_POINTS, Shape, ShapeError};
 pub use world::{Proximity, World, WorldError};

@@ -32,7 +32,7 @@ mod unicycle2;
 pub use car::CarWithTrailer;
 pub use footprint::{BoxPart, Footprint, MAX_NX};
 pub use model::{Dynamics, Offset, box_violation};
-pub use robot::{RobotKind, UnknownRobot};
+pub use robot::{RobotKind, SpeedLimit, UnknownRobot};
 pub use rotor::{GRAVITY, PlanarRotor};
 pub use unicycle1::Unicycle1;
 pub use unicycle2::Unicycle2;

@@ -119,7 +119,9 @@ pub fn import_dynobench(yaml_text: &str, origin: &str, goal_tolerance: f64) -> R
         notes: None,
         paper_cost: None,
         timing: None,
+        earliest_arrival: None,
         witness: None,
+        static_witness: None,
         world,
         obstacles,
     })

@@ -13,6 +13,8 @@
 //! - `scenario`: [`Scenario`], validation of a spec against the model and the world.
 //! - `trajectory`: [`Trajectory`] files (load, atomic save, Dynobench solutions).
 //! - `check`: [`check`], the independent checker (docs/trajectory-format.md).
+//! - `bound`: [`bound::arrival_lower_bound`], a certified lower bound on the
+//!   arrival time (and so on the cost) of every solution of an instance.
 //! - `dynobench`: [`import_dynobench`], Dynobench problem YAML to a spec.
 //! - `render`: [`render_svg`], one panel per time.
 //! - `error`: [`InputError`] (alias [`ScenarioError`], ...): file, key, reason.
@@ -43,6 +45,7 @@
 //! assert_eq!(e.to_string(), "example.toml:5:9: start: must have 3 entries for unicycle1 (x [m], y [m], theta [rad]), got 2");
 //! ```
 
+pub mod bound;
 mod check;
 mod dynobench;
 mod error;
@@ -52,6 +55,7 @@ mod spec;
 mod trajectory;
 mod writer;
 
+pub use bound::{ArrivalBound, BoundOptions, arrival_lower_bound};
 pub use check::{
     BOUND_TOLERANCE, COST_TOLERANCE, CheckReport, DEFECT_TOLERANCE, DT_TOLERANCE, Measure, PENETRATION_TOLERANCE,
     START_TOLERANCE, SUBSTEPS, check,

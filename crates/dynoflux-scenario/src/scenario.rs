@@ -30,6 +30,7 @@ pub struct Scenario {
     origin: String,
     source_hash: String,
     witness: Option<PathBuf>,
+    static_witness: Option<PathBuf>,
 }
 
 impl Scenario {
@@ -45,6 +46,7 @@ impl Scenario {
         let mut scenario = Self::from_toml_str(text, &origin)?;
         let dir = path.parent().unwrap_or_else(|| Path::new("."));
         scenario.witness = scenario.spec.witness.as_ref().map(|w| dir.join(w));
+        scenario.static_witness = scenario.spec.static_witness.as_ref().map(|w| dir.join(w));
         Ok(scenario)
     }
 
@@ -91,10 +93,17 @@ impl Scenario {
         {
             return Err(bad("paper_cost", format!("must be positive and finite, got {c}")));
         }
-        if let Some(w) = &spec.witness
-            && w.trim().is_empty()
+        for (key, w) in [("witness", &spec.witness), ("static_witness", &spec.static_witness)] {
+            if let Some(w) = w
+                && w.trim().is_empty()
+            {
+                return Err(bad(key, "must not be empty (leave the key out instead)".into()));
+            }
+        }
+        if let Some(t) = spec.earliest_arrival
+            && !(t.is_finite() && t >= 0.0)
         {
-            return Err(bad("witness", "must not be empty (leave the key out instead)".into()));
+            return Err(bad("earliest_arrival", format!("must be a finite time >= 0 s, got {t}")));
         }
         let min = fixed::<2>(origin, "world.min", &spec.world.min)?;
         let max = fixed::<2>(origin, "world.max", &spec.world.max)?;
@@ -144,7 +153,18 @@ impl Scenario {
         }
         let source_hash = fnv1a64_hex(spec.to_toml_string().as_bytes());
         let witness = spec.witness.as_ref().map(PathBuf::from);
-        Ok(Scenario { robot, model, goal_tolerance, world, spec, origin: origin.to_owned(), source_hash, witness })
+        let static_witness = spec.static_witness.as_ref().map(PathBuf::from);
+        Ok(Scenario {
+            robot,
+            model,
+            goal_tolerance,
+            world,
+            spec,
+            origin: origin.to_owned(),
+            source_hash,
+            witness,
+            static_witness,
+        })
     }
 
     /// The unique id used in reports (`name`), e.g. `"unicycle1/wait"`.
@@ -209,6 +229,38 @@ impl Scenario {
         self.witness.as_deref()
     }
 
+    /// The claimed earliest arrival time [s] (`earliest_arrival`): no
+    /// trajectory reaches the goal before it; `dynoflux scenario check`
+    /// verifies it with [`crate::bound::arrival_lower_bound`].
+    pub fn earliest_arrival(&self) -> Option<f64> {
+        self.spec.earliest_arrival
+    }
+
+    /// The best known trajectory of the instance without its moving
+    /// obstacles (`static_witness`), resolved like [`Scenario::witness_path`].
+    pub fn static_witness_path(&self) -> Option<&Path> {
+        self.static_witness.as_deref()
+    }
+
+    /// The same instance with its moving obstacles removed (same name, robot,
+    /// start, goal and static obstacles; no witnesses, no claims).
+    pub fn without_moving_obstacles(&self) -> Scenario {
+        let mut spec = self.spec.clone();
+        let kept: Vec<_> = self
+            .spec
+            .obstacles
+            .iter()
+            .zip(self.world.obstacles())
+            .filter(|(_, o)| o.is_static())
+            .map(|(spec, _)| spec.clone())
+            .collect();
+        spec.obstacles = kept;
+        spec.witness = None;
+        spec.static_witness = None;
+        spec.earliest_arrival = None;
+        Scenario::from_spec(spec, &self.origin).expect("removing moving obstacles keeps a valid scenario valid")
+    }
+
     /// The parsed document, for writing back.
     pub fn spec(&self) -> &ScenarioSpec {
         &self.spec
@@ -238,6 +290,7 @@ impl Clone for Scenario {
             origin: self.origin.clone(),
             source_hash: self.source_hash.clone(),
             witness: self.witness.clone(),
+            static_witness: self.static_witness.clone(),
         }
     }
 }

@@ -38,9 +38,19 @@ pub struct ScenarioSpec {
     /// The temporal structure in words, e.g. "the exit is blocked until t = 30 s".
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub timing: Option<String>,
+    /// What the temporal structure guarantees, as a number the loader reads
+    /// and the arrival-time bound certifies: no trajectory reaches the goal
+    /// before this time [s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub earliest_arrival: Option<f64>,
     /// Path of the witness trajectory file, relative to the scenario file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub witness: Option<String>,
+    /// Path of the best known trajectory of this instance with its moving
+    /// obstacles removed (relative to the scenario file): it must fail the
+    /// checker on the real instance, which shows the moving obstacles matter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_witness: Option<String>,
     /// The bounds of the robot reference point.
     pub world: WorldSpec,
     /// Static and moving obstacles (may be empty or left out).

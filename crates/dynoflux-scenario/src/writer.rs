@@ -28,8 +28,14 @@ pub(crate) fn write_spec(spec: &ScenarioSpec) -> String {
     if let Some(notes) = &spec.notes {
         line(&mut out, "notes", &string(notes));
     }
+    if let Some(t) = spec.earliest_arrival {
+        line(&mut out, "earliest_arrival", &float(t));
+    }
     if let Some(witness) = &spec.witness {
         line(&mut out, "witness", &string(witness));
+    }
+    if let Some(witness) = &spec.static_witness {
+        line(&mut out, "static_witness", &string(witness));
     }
     out.push_str("\n[world]\n");
     line(&mut out, "min", &floats(&spec.world.min));
@@ -148,7 +154,9 @@ mod tests {
             notes: Some("n".into()),
             paper_cost: Some(14.4),
             timing: Some("t".into()),
+            earliest_arrival: Some(30.5),
             witness: Some("w.json".into()),
+            static_witness: Some("w.static.json".into()),
             world: WorldSpec { min: vec![0.0, 0.0], max: vec![5.0, 5.0] },
             obstacles: vec![
                 ObstacleSpec { shape: ShapeSpec::Box(vec![1.0, 0.5]), pose: Some(vec![1.0, 2.0, 0.3]), motion: None },
