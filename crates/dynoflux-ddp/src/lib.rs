@@ -114,7 +114,7 @@ mod solver;
 mod warm_start;
 
 pub use cost::{Cost, RunningDerivatives, TerminalDerivatives};
-pub use field::DistanceField;
+pub use field::{DISTANCE_RATE_CUTOFF_PAD, DISTANCE_RATE_STEP, DistanceField};
 pub use options::{DynamicsCurvature, SolverOptions};
 pub use repair_cost::{CostWeights, HitchPenalty, MAX_STATE, RepairCost, RepairCostError};
 pub use solution::{Solution, SolveError, Termination};

@@ -1,6 +1,6 @@
 //! The repair cost against analytic distance fields: a static box pushes the
 //! path out; a moving disc is avoided at the time it crosses the path and
-//! ignored when it crosses at another time.
+//! ignored when it crosses at another time. And the fields' time derivative.
 
 mod common;
 
@@ -155,4 +155,38 @@ fn repairs_discontinuous_guesses_among_fifteen_discs() {
         assert!(model.distance(&sol.states[steps * 3..], &goal) < 0.05);
         eprintln!("repair seed {seed}: {} iterations", sol.iterations);
     }
+}
+
+/// A field whose rate is a constant, to see that references forward it.
+struct ConstantRate;
+
+impl DistanceField for ConstantRate {
+    fn signed_distance(&self, _x: &[f64], _t: f64, _cutoff: f64, _grad: &mut [f64]) -> f64 {
+        0.0
+    }
+    fn distance_rate(&self, _x: &[f64], _t: f64, _cutoff: f64) -> f64 {
+        -7.0
+    }
+}
+
+fn rate_of<F: DistanceField>(field: F, x: &[f64], t: f64) -> f64 {
+    field.distance_rate(x, t, 0.03)
+}
+
+#[test]
+fn the_default_distance_rate_matches_a_moving_disc_in_closed_form() {
+    let disc = MovingDisc { start: [0.3, -0.8], velocity: [0.25, 0.4], radius: 0.2 };
+    let field = DiscField { discs: vec![disc], robot_radius: 0.1 };
+    for (x, t) in [([0.5, 0.2, 0.0], 1.5), ([1.0, 0.0, 2.0], 2.0), ([0.2, -0.3, -1.0], 0.7)] {
+        let c = disc.centre(t);
+        let (dx, dy) = (x[0] - c[0], x[1] - c[1]);
+        let analytic = -(dx * disc.velocity[0] + dy * disc.velocity[1]) / dx.hypot(dy);
+        // Asked only where the distance is below the cutoff (here 10 m).
+        let numeric = field.distance_rate(&x, t, 10.0);
+        assert!((numeric - analytic).abs() < 1e-8, "at {x:?}, {t}: {numeric} vs {analytic}");
+        assert!(analytic.abs() > 0.05);
+    }
+    // A reference (`impl DistanceField for &F`) forwards an override instead
+    // of using the default.
+    assert_eq!(rate_of(&ConstantRate, &[0.0; 3], 1.0), -7.0);
 }
