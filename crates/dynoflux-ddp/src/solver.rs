@@ -28,10 +28,24 @@ const ROUNDING_REDUCTION: f64 = 1e-12;
 const CURVATURE_TRUST_STEP: f64 = 0.5;
 
 /// Runs `$body` with `$n`, `$m` bound to the state and control dimensions,
-/// as literals for the shipped models' sizes (3 to 6 states, 2 controls).
+/// as literals for the shipped models' sizes (3 to 6 states, 2 controls) and
+/// for their time-scaled versions in the free-time solve (one more state and
+/// control each: 4, 5 or 7 states, 3 controls).
 macro_rules! with_dims {
     ($nx:expr, $nu:expr, |$n:ident, $m:ident| $body:expr) => {
         match ($nx, $nu) {
+            (4, 3) => {
+                let ($n, $m) = (4usize, 3usize);
+                $body
+            }
+            (5, 3) => {
+                let ($n, $m) = (5usize, 3usize);
+                $body
+            }
+            (7, 3) => {
+                let ($n, $m) = (7usize, 3usize);
+                $body
+            }
             (3, 2) => {
                 let ($n, $m) = (3usize, 2usize);
                 $body
