@@ -1,7 +1,8 @@
 //! Feasibility-driven, box-constrained DDP with time-dependent collision
 //! costs: turns discontinuity-bounded paths into dynamically feasible
-//! trajectories (the paper's repair step), and solves the time-optimal
-//! primitive generator's problems.
+//! trajectories (the paper's repair step), solves the time-optimal
+//! primitive generator's problems, and shortens trajectories by free-time
+//! repair.
 //!
 //! What goes in: a model implementing [`dynoflux_dynamics::Dynamics`]
 //! (analytic Jacobians), a [`Cost`] (usually [`RepairCost`], which queries a
@@ -10,6 +11,12 @@
 //! gaps. What comes out: a [`Solution`] with a [`Termination`] reason,
 //! counters and the trajectory. This crate knows nothing about obstacle
 //! geometry; the collision crate provides a field through an adapter.
+//!
+//! Free-time repair ([`repair_free_time`], see "Free-time repair" below)
+//! takes the same inputs and shortens the trajectory: the duration of every
+//! step becomes a variable, and the result comes back as an ordinary
+//! trajectory on the `dt` grid ([`FreeTimeOutcome::Shortened`] with a
+//! [`Solution`]) or the advice to keep the input ([`FreeTimeOutcome::Kept`]).
 //!
 //! # Problem
 //!
@@ -82,6 +89,71 @@
 //! The returned trajectory is the last accepted iterate: controls are always
 //! inside the box; states are a rollout when `max_gap` is zero.
 //!
+//! # Free-time repair
+//!
+//! **Formulation.** Each step `k` gets a time scale `s_k` in
+//! `[s_min, s_max]` (dimensionless, default `[0.5, 2]`): it lasts `s_k dt`
+//! seconds. The state is augmented by the clock `tau` [s] and the control by
+//! `s`, and the fixed-time solver above solves the augmented problem
+//! unchanged:
+//!
+//! - dynamics `x_{k+1} = x_k (+) s_k (step(x_k, u_k) (-) x_k)`, the explicit
+//!   Euler step of length `s_k dt` (`(-)`, `(+)` are the model's
+//!   `state_difference` and `integrate`, so angles never jump; the Jacobians
+//!   are `I + s (F_x - I)`, `s F_u` and `step (-) x` for `s`), and
+//!   `tau_{k+1} = tau_k + s_k dt` from `tau_0 = t0`;
+//! - objective `sum_k [w_T s_k dt + 0.5 ||w_u (u_k - u_ref)||^2 +
+//!   collision(x_k, tau_k) + bounds(x_k) + hitch(x_k)] + goal(x_K) +
+//!   collision(x_K, tau_K) + bounds(x_K) + hitch(x_K)`: the duration
+//!   `T = sum_k s_k dt` [s] priced at `w_T` (default 10 per second) plus the
+//!   [`RepairCost`] terms with their usual weights, every collision query at
+//!   the node's own scaled time. The clock's gradient (hence that of every
+//!   earlier `s_j`, through the dynamics) uses
+//!   [`DistanceField::distance_rate`] (Gauss-Newton: the residual's gradient
+//!   is `(grad_x sd, d sd / dt)`);
+//! - the box `u_lb <= u_k <= u_ub`, `s_min <= s_k <= s_max` is the solver's
+//!   control box.
+//!
+//! The warm start is the input on its own grid (all scales 1); the number of
+//! nodes stays its `K`, so a solve shortens by at most the factor `s_min`.
+//! The free-time solve defaults to Gauss-Newton curvature: the product
+//! `s_k * f(x_k, u_k)` makes full DDP's `Q_uu` indefinite until the
+//! regularisation dominates it, which stalls the scales (on the benchmark's
+//! repair problem, unicycle1, K = 150, 15 discs, from its 15 s repair: 50
+//! full-DDP iterations reach 8.8 s, 50 Gauss-Newton iterations 8.4 s in two
+//! thirds of the time).
+//!
+//! **Back to the grid.** [`repair_free_time`] resamples the free-time
+//! solution onto `K' = ceil(T / dt)` steps ([`resample_to_grid`]: the
+//! duration spread evenly over the grid, states interpolated on the Euler
+//! segments, controls averaged over each grid step), polishes it with the
+//! fixed-time [`solve`] and the same [`RepairCost`], and accepts it only if
+//! the checker downstream would: an exact rollout of its controls from `x0`,
+//! controls in the box, states in their bounds, no penetration at any node's
+//! grid time `t0 + k dt`, the last state within
+//! [`FreeTimeOptions::goal_tolerance`] of the goal. Failing that it tries
+//! `K' + 1`, ... ([`FreeTimeOptions::grid_attempts`], always fewer steps than
+//! the input), and then reports [`FreeTimeOutcome::Kept`]: a call never makes
+//! a trajectory worse. While a round succeeds with a scale at `s_min`, the
+//! next round starts from its result ([`FreeTimeOptions::rounds`]).
+//!
+//! ```
+//! use dynoflux_ddp::{FreeTimeOptions, FreeTimeOutcome, RepairCost, repair_free_time};
+//! use dynoflux_dynamics::{Dynamics, RobotKind};
+//! let model = RobotKind::Unicycle1.model();
+//! let (x0, goal) = ([0.0; 3], [1.0, 0.0, 0.0]);
+//! // A feasible but slow input: 0.25 m/s for 4 s (the limit is 0.5 m/s).
+//! let controls = [0.25, 0.0].repeat(40);
+//! let states = model.rollout(&x0, &controls);
+//! let cost = RepairCost::for_model(model.as_ref(), &goal, None, None).unwrap();
+//! let options = FreeTimeOptions { goal_tolerance: 0.05, ..FreeTimeOptions::default() };
+//! let repaired = repair_free_time(model.as_ref(), &cost, &x0, 0.0, &states, &controls, &options).unwrap();
+//! let FreeTimeOutcome::Shortened(sol) = repaired.outcome else { panic!("{:?}", repaired.outcome) };
+//! assert!(sol.controls.len() / 2 <= 21); // 2 s at full speed, plus rounding
+//! assert_eq!(model.rollout(&x0, &sol.controls), sol.states);
+//! assert!(model.distance(&sol.states[sol.states.len() - 3..], &goal) < 0.05);
+//! ```
+//!
 //! # Performance
 //!
 //! All per-knot buffers live in a [`Workspace`] (reusable across solves with
@@ -107,6 +179,7 @@ mod box_qp;
 mod cost;
 mod dense;
 mod field;
+mod free_time;
 mod options;
 mod repair_cost;
 mod solution;
@@ -115,6 +188,10 @@ mod warm_start;
 
 pub use cost::{Cost, RunningDerivatives, TerminalDerivatives};
 pub use field::{DISTANCE_RATE_CUTOFF_PAD, DISTANCE_RATE_STEP, DistanceField};
+pub use free_time::{
+    FreeTimeError, FreeTimeOptions, FreeTimeOutcome, FreeTimeRepair, FreeTimeSolution, GridGuess, KeepReason,
+    Rejection, repair_free_time, resample_to_grid, solve_free_time,
+};
 pub use options::{DynamicsCurvature, SolverOptions};
 pub use repair_cost::{CostWeights, HitchPenalty, MAX_STATE, RepairCost, RepairCostError};
 pub use solution::{Solution, SolveError, Termination};

@@ -16,6 +16,23 @@ use crate::field::DistanceField;
 /// lives on the stack).
 pub const MAX_STATE: usize = 16;
 
+/// Derivatives of the state terms with respect to the node's time `t` [s]
+/// (only the collision term depends on it), added by
+/// [`RepairCost::state_terms`]: gradient `lt`, Gauss-Newton Hessian `ltt` and
+/// the mixed block `lxt[i] = d^2 l / (dx_i dt)` (`nx` used entries).
+#[derive(Clone, Debug)]
+pub(crate) struct TimeDerivatives {
+    pub(crate) lt: f64,
+    pub(crate) ltt: f64,
+    pub(crate) lxt: [f64; MAX_STATE],
+}
+
+impl Default for TimeDerivatives {
+    fn default() -> Self {
+        Self { lt: 0.0, ltt: 0.0, lxt: [0.0; MAX_STATE] }
+    }
+}
+
 /// The hinge on the angle between two SO(2) state components, e.g. the car's
 /// hitch angle `wrap(theta0 - theta1)`.
 #[derive(Clone, Debug, PartialEq)]
@@ -294,9 +311,36 @@ impl<'a> RepairCost<'a> {
         &self.goal
     }
 
+    /// `(nx, nu)` of the model the cost was built for.
+    pub(crate) fn dimensions(&self) -> (usize, usize) {
+        (self.nx, self.nu)
+    }
+
+    /// The collision field, if any.
+    pub(crate) fn field(&self) -> Option<&'a dyn DistanceField> {
+        self.field
+    }
+
+    /// The largest amount [component units] by which `x` leaves the bounds
+    /// the hinge protects (world box for the position, the model's finite
+    /// state bounds), measured at the bounds themselves, not at the hinge's
+    /// margin; zero when inside.
+    pub(crate) fn bound_violation(&self, x: &[f64]) -> f64 {
+        let m = self.weights.bounds_margin;
+        (0..self.nx).map(|i| ((self.lower[i] - m) - x[i]).max(x[i] - (self.upper[i] + m)).max(0.0)).fold(0.0, f64::max)
+    }
+
     /// The state terms shared by running and terminal nodes: collision at time
-    /// `t`, state bounds and hitch. Adds derivatives when `d` is given.
-    fn state_terms(&self, t: f64, x: &[f64], mut d: Option<(&mut [f64], &mut [f64])>) -> f64 {
+    /// `t`, state bounds and hitch. Adds state derivatives when `d` is given,
+    /// and the collision term's derivatives with respect to `t` when `time`
+    /// is given (the free-time solve, where a node's time is a variable).
+    pub(crate) fn state_terms(
+        &self,
+        t: f64,
+        x: &[f64],
+        mut d: Option<(&mut [f64], &mut [f64])>,
+        time: Option<&mut TimeDerivatives>,
+    ) -> f64 {
         let nx = self.nx;
         let w = &self.weights;
         let mut cost = 0.0;
@@ -323,6 +367,16 @@ impl<'a> RepairCost<'a> {
                                 lxx[j * nx + i] += v;
                             }
                         }
+                    }
+                }
+                if let Some(td) = time {
+                    // The residual w_c r depends on t through sd(x, t):
+                    // Gauss-Newton with the gradient (grad, rate).
+                    let rate = field.distance_rate(x, t, w.collision_margin);
+                    td.lt += w2 * r * rate;
+                    td.ltt += w2 * rate * rate;
+                    for i in 0..nx {
+                        td.lxt[i] += w2 * grad[i] * rate;
                     }
                 }
             }
@@ -362,7 +416,7 @@ impl<'a> RepairCost<'a> {
         cost
     }
 
-    fn control_term(&self, u: &[f64], d: Option<(&mut [f64], &mut [f64])>) -> f64 {
+    pub(crate) fn control_term(&self, u: &[f64], d: Option<(&mut [f64], &mut [f64])>) -> f64 {
         let w2 = self.weights.control * self.weights.control;
         let cost: f64 =
             u.iter().zip(&self.weights.control_reference).map(|(&ua, &ra)| 0.5 * w2 * (ua - ra) * (ua - ra)).sum();
@@ -375,7 +429,7 @@ impl<'a> RepairCost<'a> {
         cost
     }
 
-    fn goal_term(&self, x: &[f64], d: Option<(&mut [f64], &mut [f64])>) -> f64 {
+    pub(crate) fn goal_term(&self, x: &[f64], d: Option<(&mut [f64], &mut [f64])>) -> f64 {
         let nx = self.nx;
         let w2 = self.weights.goal * self.weights.goal;
         let mut e = [0.0; MAX_STATE];
@@ -398,18 +452,20 @@ impl<'a> RepairCost<'a> {
 
 impl Cost for RepairCost<'_> {
     fn running(&self, _k: usize, t: f64, x: &[f64], u: &[f64]) -> f64 {
-        self.control_term(u, None) + self.state_terms(t, x, None)
+        self.control_term(u, None) + self.state_terms(t, x, None, None)
     }
 
     fn running_derivatives(&self, _k: usize, t: f64, x: &[f64], u: &[f64], d: &mut RunningDerivatives<'_>) -> f64 {
-        self.control_term(u, Some((&mut *d.lu, &mut *d.luu))) + self.state_terms(t, x, Some((&mut *d.lx, &mut *d.lxx)))
+        self.control_term(u, Some((&mut *d.lu, &mut *d.luu)))
+            + self.state_terms(t, x, Some((&mut *d.lx, &mut *d.lxx)), None)
     }
 
     fn terminal(&self, t: f64, x: &[f64]) -> f64 {
-        self.goal_term(x, None) + self.state_terms(t, x, None)
+        self.goal_term(x, None) + self.state_terms(t, x, None, None)
     }
 
     fn terminal_derivatives(&self, t: f64, x: &[f64], d: &mut TerminalDerivatives<'_>) -> f64 {
-        self.goal_term(x, Some((&mut *d.lx, &mut *d.lxx))) + self.state_terms(t, x, Some((&mut *d.lx, &mut *d.lxx)))
+        self.goal_term(x, Some((&mut *d.lx, &mut *d.lxx)))
+            + self.state_terms(t, x, Some((&mut *d.lx, &mut *d.lxx)), None)
     }
 }
