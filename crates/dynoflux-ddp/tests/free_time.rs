@@ -356,6 +356,9 @@ fn options_and_dimensions_are_validated() {
     ] {
         assert!(matches!(run(&options), Err(FreeTimeError::InvalidOption { name: n, .. }) if n == name), "{name}");
     }
+    let no_rounds = FreeTimeOptions { rounds: 0, ..FreeTimeOptions::default() };
+    let err = repair_free_time(model.as_ref(), &cost, &START, 0.0, &xs, &us, &no_rounds);
+    assert!(matches!(err, Err(FreeTimeError::InvalidOption { name: "rounds", .. })));
     let bad_solver = FreeTimeOptions {
         solver: SolverOptions { th_stop: 0.0, ..SolverOptions::repair() },
         ..FreeTimeOptions::default()

@@ -204,9 +204,9 @@ impl FreeTimeSolution {
     }
 }
 
-/// Solves the free-time problem (see the module docs) from the warm start
-/// (`K + 1` states and `K` controls on the model's grid from `t0` [s], gaps
-/// allowed; the scales start at 1).
+/// Solves the free-time problem (crate docs, "Free-time repair") from the
+/// warm start (`K + 1` states and `K` controls on the model's grid from `t0`
+/// [s], gaps allowed; the scales start at 1).
 ///
 /// The cost's weights, goal, bounds and field are those of the fixed-time
 /// repair; `options.duration_weight` prices the duration, `options.solver`

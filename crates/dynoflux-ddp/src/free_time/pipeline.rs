@@ -31,7 +31,7 @@ pub struct FreeTimeRepair {
 #[derive(Clone, Debug, PartialEq)]
 pub enum FreeTimeOutcome {
     /// A grid trajectory with fewer steps than the input that passed every
-    /// test (see the module docs): the polish's [`Solution`] (its
+    /// test (see [`Rejection`]): the polish's [`Solution`] (its
     /// termination, counters and cost), with `states` replaced by the exact
     /// rollout of `controls` from `x0` and `max_gap` zero.
     Shortened(Solution),
@@ -93,7 +93,8 @@ pub enum Rejection {
 
 /// Shortens a grid trajectory: [`solve_free_time`] from it, resampling onto
 /// `ceil(T / dt)` steps ([`resample_to_grid`]), a fixed-time polish with
-/// `cost` and `options.polish`, and the checks of the module docs; up to
+/// `cost` and `options.polish`, and the checker's tests (crate docs,
+/// "Free-time repair"); up to
 /// `options.grid_attempts` grid sizes, each smaller than the input's `K`.
 /// That is one round; while a round shortens the trajectory and its
 /// free-time solve had a scale at `scale_min` (so the bound, not the
@@ -128,6 +129,7 @@ pub fn repair_free_time<M: Dynamics + ?Sized>(
     options: &FreeTimeOptions,
 ) -> Result<FreeTimeRepair, FreeTimeError> {
     let start = Instant::now();
+    options.validate()?;
     let mut shortened: Option<Solution> = None;
     let mut last_reason = KeepReason::FreeTimeDiverged;
     let mut counters = (0, 0, 0);
