@@ -5,6 +5,7 @@
 mod bench;
 mod gen_primitives;
 mod report;
+mod scenarios_doc;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -27,6 +28,38 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Aggregate run records into Table II (Markdown, LaTeX, CSV), plots, pictures and one HTML page (polars).
     Report(report::ReportArgs),
+    /// Regenerate docs/scenarios.md's overview and per-instance sections and the pictures in
+    /// docs/img/scenarios/ from the scenario files, witnesses and bounds (--check: only compare).
+    ScenariosDoc(ScenariosDocArgs),
+}
+
+/// Options of `cargo xtask scenarios-doc`.
+#[derive(clap::Args)]
+struct ScenariosDocArgs {
+    /// Write nothing; fail when a generated file differs from the committed one.
+    #[arg(long)]
+    check: bool,
+}
+
+fn scenarios_doc(args: &ScenariosDocArgs) -> anyhow::Result<()> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask sits in the repository root");
+    if args.check {
+        let stale = scenarios_doc::stale(root).map_err(anyhow::Error::msg)?;
+        if !stale.is_empty() {
+            let list: Vec<String> = stale.iter().map(|p| p.display().to_string()).collect();
+            anyhow::bail!("out of date (run `cargo xtask scenarios-doc`): {}", list.join(", "));
+        }
+        println!("docs/scenarios.md and its pictures are up to date");
+        return Ok(());
+    }
+    for g in scenarios_doc::generate(root).map_err(anyhow::Error::msg)? {
+        let path = root.join(&g.path);
+        let tmp = path.with_extension("tmp");
+        std::fs::write(&tmp, &g.text).map_err(|e| anyhow::anyhow!("{}: {e}", tmp.display()))?;
+        std::fs::rename(&tmp, &path).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        println!("wrote {}", g.path.display());
+    }
+    Ok(())
 }
 
 fn main() -> anyhow::Result<()> {
@@ -36,5 +69,6 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(args) => bench::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Report(args) => report::run(&args),
+        Command::ScenariosDoc(args) => scenarios_doc(&args),
     }
 }

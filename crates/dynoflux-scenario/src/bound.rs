@@ -141,6 +141,9 @@ pub struct ArrivalBound {
     pub grid: [usize; 2],
 }
 
+/// Most parts a slab is cut into for the covered-during-the-slab test.
+const MAX_PIECES: usize = 8;
+
 /// Cell flag: in the current set.
 const IN_SET: u8 = 1;
 /// Cell flag: within reach and connected to the current set this slab.
@@ -207,7 +210,7 @@ pub fn arrival_lower_bound(scenario: &Scenario, options: &BoundOptions) -> Arriv
     // Static cover, once.
     let mut static_cover = vec![false; grid.len()];
     for o in &statics {
-        grid.mark_covered(o, 0.0, blocking, &mut static_cover);
+        grid.for_each_covered(o, 0.0, blocking, |c| static_cover[c] = true);
     }
     // Distance from the start region to every cell, for the free-space limit.
     let from_start: Vec<f64> =
@@ -220,10 +223,12 @@ pub fn arrival_lower_bound(scenario: &Scenario, options: &BoundOptions) -> Arriv
     // Per-cell state: membership of the current set, and "connected this slab".
     let mut flags = vec![0u8; grid.len()];
     let mut dist = vec![f64::INFINITY; grid.len()];
-    let mut wall = vec![false; grid.len()];
+    let mut wall_count = vec![0u8; grid.len()];
+    let mut stamp = vec![0u32; grid.len()];
+    let mut stamp_id = 0u32;
     let mut next_cover = vec![false; grid.len()];
     for o in &moving {
-        grid.mark_covered(o, 0.0, blocking, &mut next_cover);
+        grid.for_each_covered(o, 0.0, blocking, |c| next_cover[c] = true);
     }
     let mut current: Vec<usize> =
         (0..grid.len()).filter(|&c| from_start[c] <= 0.0 && !static_cover[c] && !next_cover[c]).collect();
@@ -278,22 +283,37 @@ pub fn arrival_lower_bound(scenario: &Scenario, options: &BoundOptions) -> Arriv
                 }
             }
         }
-        // 2. Cells covered during the whole slab (the obstacle cannot leave a
-        //    cell whose corners are deeper than its fastest point travels in
-        //    half a slab), and at the slab's end.
-        wall.fill(false);
+        // 2. Cells covered during the whole slab, and at its end. The slab is
+        //    cut into `pieces` parts; a cell is covered during a part when its
+        //    corners are deeper inside a grown obstacle at the part's middle
+        //    than the obstacle's fastest point travels in half a part, and
+        //    during the slab when it is covered (by any obstacle) in every part.
+        wall_count.fill(0);
         next_cover.fill(false);
-        let mid = 0.5 * (t0 + t1);
-        for (o, &speed) in moving.iter().zip(&speeds) {
-            if speed.is_finite() {
-                grid.mark_covered(o, mid, blocking - speed * 0.5 * tau, &mut wall);
+        let fastest = speeds.iter().copied().filter(|s| s.is_finite()).fold(0.0, f64::max);
+        let pieces = if blocking > 0.0 { ((fastest * tau / blocking).ceil() as usize).clamp(1, MAX_PIECES) } else { 1 };
+        let part = tau / pieces as f64;
+        for k in 0..pieces {
+            stamp_id += 1;
+            let mid = t0 + (k as f64 + 0.5) * part;
+            for (o, &speed) in moving.iter().zip(&speeds) {
+                if speed.is_finite() {
+                    grid.for_each_covered(o, mid, blocking - speed * 0.5 * part, |c| {
+                        if stamp[c] != stamp_id {
+                            stamp[c] = stamp_id;
+                            wall_count[c] += 1;
+                        }
+                    });
+                }
             }
-            grid.mark_covered(o, t1, blocking, &mut next_cover);
+        }
+        for o in &moving {
+            grid.for_each_covered(o, t1, blocking, |c| next_cover[c] = true);
         }
         // 3. Within the reach and connected to the set through cells that are
         //    not covered during the whole slab (8-neighbours: consecutive
         //    checked points of a trajectory are closer than a cell).
-        let blocked = |c: usize| wall[c] || static_cover[c];
+        let blocked = |c: usize| wall_count[c] as usize == pieces || static_cover[c];
         connected.clear();
         for &c in &current {
             if !blocked(c) {
@@ -462,9 +482,10 @@ impl Grid {
         Some((clamp(i0, self.nx), clamp(i1, self.nx), clamp(j0, self.ny), clamp(j1, self.ny)))
     }
 
-    /// Marks every cell whose four corners are closer to `o` at time `t` than
-    /// `threshold` (the grown obstacle is convex, so the whole cell is).
-    fn mark_covered(&self, o: &Obstacle, t: f64, threshold: f64, out: &mut [bool]) {
+    /// Calls `mark` with every cell whose four corners are closer to `o` at
+    /// time `t` than `threshold` (the grown obstacle is convex, so the whole
+    /// cell is).
+    fn for_each_covered(&self, o: &Obstacle, t: f64, threshold: f64, mut mark: impl FnMut(usize)) {
         let Some((i0, i1, j0, j1)) = self.cell_range(o, t, threshold) else { return };
         if i1 <= i0 || j1 <= j0 {
             return;
@@ -483,7 +504,7 @@ impl Grid {
             for i in i0..i1 {
                 let v = |a: usize, b: usize| inside[(j - j0 + b) * w + (i - i0 + a)];
                 if v(0, 0) && v(1, 0) && v(0, 1) && v(1, 1) {
-                    out[j * self.nx + i] = true;
+                    mark(j * self.nx + i);
                 }
             }
         }
