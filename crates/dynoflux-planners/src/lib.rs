@@ -16,29 +16,22 @@
 //! node times are whole steps of the model's `dt` from the start at `t = 0`.
 //! All randomness comes from the `ChaCha8Rng` passed to `solve`.
 
-pub mod expand;
-pub mod kist;
-pub mod library;
-pub mod naive_db_rrt;
-pub mod outcome;
-pub mod params;
-pub mod planner;
-pub mod registry;
-pub mod repair;
-pub mod rollout;
-pub mod sampler;
-pub mod st_db_rrt;
-pub mod st_gbrrt;
-pub mod termination;
-pub mod tree;
+mod algorithms;
+mod library;
+mod outcome;
+mod params;
+mod planner;
+mod registry;
+mod termination;
+mod toolbox;
 
-pub use kist::Kist;
+pub use algorithms::kist::Kist;
+pub use algorithms::naive_db_rrt::NaiveDbRrt;
+pub use algorithms::st_db_rrt::StDbRrt;
+pub use algorithms::st_gbrrt::StGbrrt;
 pub use library::MotionLibrary;
-pub use naive_db_rrt::NaiveDbRrt;
 pub use outcome::{Outcome, Solution, Stats, Status};
 pub use params::{ParamError, ParamSpec, ParamValues};
 pub use planner::{Planner, Problem};
 pub use registry::{UnknownPlanner, make_planner, planner_names};
-pub use st_db_rrt::StDbRrt;
-pub use st_gbrrt::StGbrrt;
 pub use termination::Termination;

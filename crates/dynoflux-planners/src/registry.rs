@@ -1,10 +1,10 @@
 //! Planners by name, for the command line and the harness.
 
-use crate::kist::Kist;
-use crate::naive_db_rrt::NaiveDbRrt;
+use crate::algorithms::kist::Kist;
+use crate::algorithms::naive_db_rrt::NaiveDbRrt;
+use crate::algorithms::st_db_rrt::StDbRrt;
+use crate::algorithms::st_gbrrt::StGbrrt;
 use crate::planner::Planner;
-use crate::st_db_rrt::StDbRrt;
-use crate::st_gbrrt::StGbrrt;
 
 /// A planner name that is not registered.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

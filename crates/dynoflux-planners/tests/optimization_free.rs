@@ -4,9 +4,7 @@
 
 use std::path::PathBuf;
 
-use dynoflux_planners::rollout::GrownTrees;
-use dynoflux_planners::tree::Edge;
-use dynoflux_planners::{Kist, MotionLibrary, Outcome, Planner, Problem, StGbrrt, Status, Termination, planner_names};
+use dynoflux_planners::{Kist, MotionLibrary, Outcome, Planner, Problem, Status, Termination, planner_names};
 use dynoflux_primitives::generator::random::{RandomParams, generate_random_set};
 use dynoflux_scenario::{Scenario, Trajectory, check};
 use rand_chacha::ChaCha8Rng;
@@ -22,16 +20,11 @@ fn library(sc: &Scenario, count: usize) -> MotionLibrary<'_> {
     MotionLibrary::new(set, sc.model()).unwrap()
 }
 
-/// Both planners with their trees, by name.
-fn solve(name: &str, sc: &Scenario, lib: &MotionLibrary<'_>, seed: u64, t: &Termination) -> (Outcome, GrownTrees) {
+/// A planner with its default parameters, by name.
+fn solve(name: &str, sc: &Scenario, lib: &MotionLibrary<'_>, seed: u64, t: &Termination) -> Outcome {
     let problem = Problem { scenario: sc, model: sc.model(), library: lib };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (out, trees) = match name {
-        "kist" => Kist::default().solve_with_trees(&problem, t, &mut rng),
-        "st-gbrrt" => StGbrrt::default().solve_with_trees(&problem, t, &mut rng),
-        _ => unreachable!(),
-    };
-    (out, trees.expect("a valid problem is searched"))
+    dynoflux_planners::make_planner(name).unwrap().solve(&problem, t, &mut rng)
 }
 
 fn first_solution(
@@ -78,44 +71,14 @@ fn the_registry_lists_the_paper_order() {
     assert_eq!(dynoflux_planners::make_planner("kist").unwrap().params().get("queue_size"), 500.0);
     // r_max = 0 means the robot's default: the paper's 0.3, or 1.0 for the rotor.
     assert_eq!(dynoflux_planners::make_planner("st-gbrrt").unwrap().params().get("r_max"), 0.0);
-    use dynoflux_dynamics::RobotKind;
-    use dynoflux_planners::st_gbrrt::default_r_max;
-    assert_eq!(default_r_max(RobotKind::Unicycle1.model().as_ref()), 0.3);
-    assert_eq!(default_r_max(RobotKind::PlanarRotor.model().as_ref()), 1.0);
 }
 
 #[test]
-fn forward_tree_edges_are_exact_rollouts() {
+fn both_planners_make_random_action_rollouts() {
     let sc = scenario("revolving_door");
     let lib = library(&sc, 200);
-    let m = sc.model();
-    let (nx, nu, dt) = (m.nx(), m.nu(), m.dt());
     for name in ["kist", "st-gbrrt"] {
-        let (out, trees) = solve(name, &sc, &lib, 5, &Termination::iterations(400));
-        let fwd = &trees.forward;
-        assert!(fwd.len() > 30, "{name}: only {} forward nodes", fwd.len());
-        assert_eq!(out.stats.forward_nodes, fwd.len() as u64);
-        for (i, node) in fwd.nodes.iter().enumerate().skip(1) {
-            let Edge::Rollout { start, len } = node.edge else {
-                panic!("{name}: forward node {i} has edge {:?}", node.edge);
-            };
-            let parent = &fwd.nodes[node.parent.expect("non-root") as usize];
-            let controls = &fwd.controls[start as usize..start as usize + len as usize * nu];
-            let states = m.rollout(&parent.q[..nx], controls);
-            assert_eq!(&states[len as usize * nx..], &node.q[..nx], "{name}: node {i} does not replay exactly");
-            assert_eq!(node.step, parent.step + len as i64, "{name}: node {i} time");
-            assert!(controls.chunks(nu).all(|u| m.control_violation(u) == 0.0));
-            for (k, x) in states.chunks(nx).enumerate() {
-                assert_eq!(m.state_violation(x), 0.0);
-                assert!(sc.world().is_free(m, x, (parent.step + k as i64) as f64 * dt), "{name}: node {i} collides");
-            }
-        }
-        assert!(out.stats.collision_checks > 0);
-        assert!(trees.reverse.len() > 4, "{name}: the reverse tree did not grow");
-    }
-    // Random action rollouts happen in both.
-    for name in ["kist", "st-gbrrt"] {
-        let (out, _) = solve(name, &sc, &lib, 6, &Termination::iterations(300));
+        let out = solve(name, &sc, &lib, 6, &Termination::iterations(300));
         assert!(out.stats.rollouts > 0, "{name} made no random action rollout");
     }
 }
@@ -181,8 +144,8 @@ fn same_seed_same_outcome() {
     let lib = library(&sc, 200);
     for name in ["kist", "st-gbrrt"] {
         let t = Termination::iterations(600);
-        let (a, _) = solve(name, &sc, &lib, 3, &t);
-        let (b, _) = solve(name, &sc, &lib, 3, &t);
+        let a = solve(name, &sc, &lib, 3, &t);
+        let b = solve(name, &sc, &lib, 3, &t);
         assert_eq!(a.status, b.status, "{name}");
         assert_eq!(a.stats.iterations, b.stats.iterations, "{name}");
         assert_eq!(a.stats.forward_nodes, b.stats.forward_nodes, "{name}");

@@ -65,21 +65,22 @@ use std::time::Instant;
 use dynoflux_dynamics::random::{uniform, unit};
 use rand_chacha::ChaCha8Rng;
 
-use crate::expand::{ExpandContext, Policy, expand};
+use crate::algorithms::GrownTrees;
+use crate::algorithms::st_db_rrt::{add_goal_roots, precheck};
 use crate::outcome::{Outcome, Stats, Status};
 use crate::params::{
     BATCH, GOAL_ROOTS, HORIZON, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR, ROLLOUT_T_MAX,
 };
 use crate::planner::{Planner, Problem};
-use crate::repair::checked_solution;
-use crate::rollout::{
-    Added, DeadEnds, ForwardCheck, GrownTrees, Priority, Target, add_piece, branch_controls, default_rollout_duration,
-    expand_prop, prop_candidates, random_rollout,
-};
-use crate::sampler::TimeWindow;
-use crate::st_db_rrt::{add_goal_roots, precheck};
 use crate::termination::Termination;
-use crate::tree::{Edge, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
+use crate::toolbox::expand::{ExpandContext, Policy, expand};
+use crate::toolbox::repair::checked_solution;
+use crate::toolbox::rollout::{
+    Added, DeadEnds, ForwardCheck, Priority, Target, add_piece, default_rollout_duration, expand_prop, prop_candidates,
+    random_rollout,
+};
+use crate::toolbox::sampler::TimeWindow;
+use crate::toolbox::tree::{Edge, NodeId, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
 
 /// The parameters of KIST and their defaults.
 pub const KIST_PARAMS: &[ParamSpec] = &[
@@ -246,20 +247,20 @@ impl Completion<'_> {
     fn run(
         &self,
         fwd: &SpaceTimeTree,
-        f: u32,
+        f: NodeId,
         rev: &SpaceTimeTree,
-        r: u32,
+        r: NodeId,
         check: &ForwardCheck<'_>,
         stats: &mut Stats,
-    ) -> Option<(SpaceTimeTree, u32)> {
+    ) -> Option<(SpaceTimeTree, NodeId)> {
         let model = self.problem.model;
         let (dt, nx) = (model.dt(), model.nx());
         let guide: Vec<Waypoint> = {
             let ids = rev.branch(r);
-            let root_step = rev.nodes[*ids.last()? as usize].step;
+            let root_step = rev.step(*ids.last()?);
             ids.iter()
                 .map(|&i| {
-                    let step = rev.nodes[i as usize].step;
+                    let step = rev.step(i);
                     Waypoint { q: rev.q(i).to_vec(), step, to_goal: (root_step - step) as f64 * dt }
                 })
                 .collect()
@@ -272,17 +273,17 @@ impl Completion<'_> {
             let d = model.distance(fwd.q(f), self.problem.goal());
             if d > 1e-9 { model.lower_bound_time(fwd.q(f), self.problem.goal()) / d } else { 1.0 }
         };
-        let step0 = fwd.nodes[f as usize].step;
-        let mut local = SpaceTimeTree::new(TreeDirection::Forward, fwd.metric().clone(), nx);
-        local.add(fwd.q(f), step0, None, Edge::Root).ok()?;
+        let step0 = fwd.step(f);
+        let mut local = SpaceTimeTree::new(TreeDirection::Forward, fwd.metric().clone(), model);
+        let local_root = local.add(fwd.q(f), step0, None, Edge::Root).ok()?;
         let j0 = self.advance(&guide, 0, fwd.q(f));
         let mut target = vec![j0];
         let mut open = BTreeSet::new();
-        open.insert((Priority(self.priority(&guide, pace, j0, fwd.q(f), step0, step0)), 0u32));
+        open.insert((Priority(self.priority(&guide, pace, j0, fwd.q(f), step0, step0)), local_root));
         for _ in 0..self.expansions {
             let Some((_, s)) = open.pop_first() else { break };
             let q = local.q(s).to_vec();
-            let (step, j) = (local.nodes[s as usize].step, target[s as usize]);
+            let (step, j) = (local.step(s), target[s.index()]);
             let mut children: Vec<(f64, u32, usize, Vec<f64>)> =
                 prop_candidates(model, self.problem.library, &q, self.delta)
                     .into_iter()
@@ -331,7 +332,7 @@ impl Kist {
     /// Plans like [`Planner::solve`] and also returns both trees (for tests
     /// that replay the forward tree's edges, and for pictures). The trees are
     /// `None` when the problem was refused before searching.
-    pub fn solve_with_trees(
+    pub(crate) fn solve_with_trees(
         &self,
         problem: &Problem<'_>,
         termination: &Termination,
@@ -360,12 +361,12 @@ impl Kist {
             weight: p.get("heuristic_weight"),
         };
         let model = problem.model;
-        let (dt, nx, nu) = (model.dt(), model.nx(), model.nu());
+        let dt = model.dt();
         let world = problem.world();
         let (lo, hi) = (world.min(), world.max());
         let metric = SpaceTimeMetric::new(model, lambda, true);
-        let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), nx);
-        let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, nx);
+        let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), model);
+        let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, model);
         let _ = fwd.add(problem.start(), 0, None, Edge::Root);
         let mut window =
             TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"))
@@ -375,7 +376,7 @@ impl Kist {
 
         let mut outcome = Outcome::empty(Status::NoSolution, Stats::default());
         let mut best_steps: Option<i64> = None;
-        let mut tried: HashSet<(u32, u32)> = HashSet::new();
+        let mut tried: HashSet<(NodeId, NodeId)> = HashSet::new();
         let (mut last_forward, mut last_reverse) = (None, None);
         let mut iterations = 0u64;
         while !termination.should_stop(started, iterations, outcome.solutions.len()) {
@@ -402,8 +403,7 @@ impl Kist {
             let biased = choice < goal_bias;
             let towards_other = !biased && choice < goal_bias + p_other;
             if iterations % 2 == 1 {
-                let other =
-                    last_reverse.filter(|_| towards_other).map(|r| (rev.q(r).to_vec(), rev.nodes[r as usize].step));
+                let other = last_reverse.filter(|_| towards_other).map(|r| (rev.q(r).to_vec(), rev.step(r)));
                 let target = if biased {
                     let t = uniform(rng, window.lower, window.upper);
                     Target::Goal { q: problem.goal(), step: (t / dt).round() as i64 }
@@ -424,10 +424,10 @@ impl Kist {
                 let Some(added) = added else { continue };
                 last_forward = Some(added.node);
                 if added.goal {
-                    goal_node = Some(branch_controls(&fwd, nu, added.node));
+                    goal_node = Some(fwd.branch_controls(added.node));
                 } else {
                     let f = added.node;
-                    let (q, s) = (fwd.q(f).to_vec(), fwd.nodes[f as usize].step);
+                    let (q, s) = (fwd.q(f).to_vec(), fwd.step(f));
                     let mut near = Vec::new();
                     rev.nearest_consistent(model, &q, s, CONNECT_NEIGHBOURS, &mut near);
                     pair = near.into_iter().find(|&r| model.distance(rev.q(r), &q) <= delta).map(|r| (f, r));
@@ -447,8 +447,7 @@ impl Kist {
                     goal: problem.goal(),
                     best_steps,
                 };
-                let other =
-                    last_forward.filter(|_| towards_other).map(|f| (fwd.q(f).to_vec(), fwd.nodes[f as usize].step));
+                let other = last_forward.filter(|_| towards_other).map(|f| (fwd.q(f).to_vec(), fwd.step(f)));
                 let (tq, ts) = match &other {
                     _ if biased => (problem.start(), 0),
                     Some((q, s)) => (&q[..], *s),
@@ -458,7 +457,7 @@ impl Kist {
                     continue;
                 };
                 last_reverse = Some(r);
-                let (q, s) = (rev.q(r).to_vec(), rev.nodes[r as usize].step);
+                let (q, s) = (rev.q(r).to_vec(), rev.step(r));
                 let mut near = Vec::new();
                 fwd.nearest_consistent(model, &q, s, CONNECT_NEIGHBOURS, &mut near);
                 pair = near.into_iter().find(|&f| model.distance(fwd.q(f), &q) <= delta).map(|f| (f, r));
@@ -466,13 +465,12 @@ impl Kist {
             let controls = match (goal_node, pair) {
                 (Some(controls), _) => controls,
                 (None, Some((f, r))) => {
-                    let root = rev.nodes[r as usize].root;
-                    if best_steps.is_some_and(|b| rev.nodes[root as usize].step >= b) || !tried.insert((f, r)) {
+                    if best_steps.is_some_and(|b| rev.root_step(r) >= b) || !tried.insert((f, r)) {
                         continue;
                     }
                     let Some((local, g)) = completion.run(&fwd, f, &rev, r, &check, &mut stats) else { continue };
-                    branch_controls(&fwd, nu, f).and_then(|mut c| {
-                        c.extend(branch_controls(&local, nu, g)?);
+                    fwd.branch_controls(f).and_then(|mut c| {
+                        c.extend(local.branch_controls(g)?);
                         Some(c)
                     })
                 }

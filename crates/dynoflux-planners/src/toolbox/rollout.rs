@@ -31,19 +31,11 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::library::MotionLibrary;
 use crate::outcome::Stats;
-use crate::tree::{Edge, SpaceTimeTree, expand_k};
-
-/// The two trees of a finished run, for inspection (tests, pictures).
-pub struct GrownTrees {
-    /// The feasible forward tree from the start (every edge `Edge::Rollout`).
-    pub forward: SpaceTimeTree,
-    /// The reverse tree of discontinuity-bounded primitives from goal roots.
-    pub reverse: SpaceTimeTree,
-}
+use crate::toolbox::tree::{NodeId, SpaceTimeTree, expand_k};
 
 /// The default longest random action [s] for a model: 2 s for the unicycles
 /// and the car, 0.3 s for the planar rotor, 20 steps for an unknown model.
-pub fn default_rollout_duration(model: &dyn Dynamics) -> f64 {
+pub(crate) fn default_rollout_duration(model: &dyn Dynamics) -> f64 {
     match RobotKind::from_dynobench_id(model.id()) {
         Ok(RobotKind::PlanarRotor) => 0.3,
         Ok(_) => 2.0,
@@ -54,7 +46,7 @@ pub fn default_rollout_duration(model: &dyn Dynamics) -> f64 {
 /// A random action: `n` copies of one control drawn uniformly in the control
 /// box, `n = max(1, round(d / dt))` with `d` uniform in `[0, t_max]` [s].
 /// Flat, `n * nu`.
-pub fn random_action(model: &dyn Dynamics, t_max: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
+pub(crate) fn random_action(model: &dyn Dynamics, t_max: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
     let nu = model.nu();
     let (lo, hi) = (model.control_lower(), model.control_upper());
     let u: Vec<f64> = (0..nu).map(|i| uniform(rng, lo[i], hi[i])).collect();
@@ -65,31 +57,31 @@ pub fn random_action(model: &dyn Dynamics, t_max: f64, rng: &mut ChaCha8Rng) -> 
 
 /// What the forward checker needs: the model, the world, the goal region and
 /// the best arrival so far.
-pub struct ForwardCheck<'a> {
+pub(crate) struct ForwardCheck<'a> {
     /// Robot model.
-    pub model: &'a dyn Dynamics,
+    pub(crate) model: &'a dyn Dynamics,
     /// All obstacles (static and moving).
-    pub world: &'a World,
+    pub(crate) world: &'a World,
     /// Goal state.
-    pub goal: &'a [f64],
+    pub(crate) goal: &'a [f64],
     /// Goal tolerance in `d_Q`.
-    pub goal_tolerance: f64,
+    pub(crate) goal_tolerance: f64,
     /// Arrival step of the best solution so far, if any.
-    pub best_steps: Option<i64>,
+    pub(crate) best_steps: Option<i64>,
 }
 
 /// The valid part of a rolled-out piece.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Checked {
+pub(crate) struct Checked {
     /// Number of valid steps from the first state (0: nothing valid).
-    pub steps: usize,
+    pub(crate) steps: usize,
     /// Whether the state after `steps` steps is within the goal tolerance.
-    pub goal: bool,
+    pub(crate) goal: bool,
 }
 
 impl ForwardCheck<'_> {
     /// Whether a state after the first of `states` lies within the goal tolerance.
-    pub fn enters_goal(&self, states: &[f64]) -> bool {
+    pub(crate) fn enters_goal(&self, states: &[f64]) -> bool {
         let nx = self.model.nx();
         states.chunks(nx).skip(1).any(|x| self.model.distance(x, self.goal) <= self.goal_tolerance)
     }
@@ -97,7 +89,7 @@ impl ForwardCheck<'_> {
     /// Checks `states` (flat, `n + 1` states; the first, already valid, at
     /// step `first_step`) and returns the longest valid prefix, cut at the
     /// first goal state. Counts footprint checks in `stats.collision_checks`.
-    pub fn check(&self, states: &[f64], first_step: i64, stats: &mut Stats) -> Checked {
+    pub(crate) fn check(&self, states: &[f64], first_step: i64, stats: &mut Stats) -> Checked {
         let model = self.model;
         let (nx, dt) = (model.nx(), model.dt());
         let n = states.len() / nx - 1;
@@ -154,11 +146,11 @@ impl ForwardCheck<'_> {
 
 /// A feasible piece added to a tree.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Added {
+pub(crate) struct Added {
     /// The new node.
-    pub node: u32,
+    pub(crate) node: NodeId,
     /// Whether it lies in the goal region.
-    pub goal: bool,
+    pub(crate) goal: bool,
 }
 
 /// Adds the first `checked.steps` steps of `controls` rolled out from
@@ -166,10 +158,10 @@ pub struct Added {
 /// than `delta / 2` in the tree's pseudometric to an existing node; goal
 /// nodes are never duplicates). `states` is the rollout of `controls` from
 /// the parent's state.
-pub fn add_piece(
+pub(crate) fn add_piece(
     tree: &mut SpaceTimeTree,
     model: &dyn Dynamics,
-    parent: u32,
+    parent: NodeId,
     controls: &[f64],
     states: &[f64],
     checked: Checked,
@@ -181,23 +173,15 @@ pub fn add_piece(
         return None;
     }
     let landing = &states[m * nx..(m + 1) * nx];
-    let step = tree.nodes[parent as usize].step + m as i64;
+    let step = tree.step(parent) + m as i64;
     if !checked.goal
         && let Some((_, d)) = tree.nearest_any(model, landing, step)
         && d < 0.5 * delta
     {
         return None;
     }
-    let start = tree.controls.len();
-    tree.controls.extend_from_slice(&controls[..m * nu]);
-    let edge = Edge::Rollout { start: start as u32, len: m as u32 };
-    match tree.add(landing, step, Some(parent), edge) {
-        Ok(node) => Some(Added { node, goal: checked.goal }),
-        Err(_) => {
-            tree.controls.truncate(start);
-            None
-        }
-    }
+    let node = tree.add_rollout(landing, step, parent, &controls[..m * nu]).ok()?;
+    Some(Added { node, goal: checked.goal })
 }
 
 /// A random action rollout from `node`, cut at its last valid state. With
@@ -206,10 +190,10 @@ pub fn add_piece(
 /// is added): "a random action towards a sample". Counts `stats.rollouts`
 /// (one per action drawn).
 #[allow(clippy::too_many_arguments)]
-pub fn random_rollout(
+pub(crate) fn random_rollout(
     tree: &mut SpaceTimeTree,
     check: &ForwardCheck<'_>,
-    node: u32,
+    node: NodeId,
     target: &Target<'_>,
     candidates: usize,
     t_max: f64,
@@ -219,7 +203,7 @@ pub fn random_rollout(
 ) -> Option<Added> {
     let model = check.model;
     let q = tree.q(node).to_vec();
-    let step = tree.nodes[node as usize].step;
+    let step = tree.step(node);
     let mut drawn: Vec<(f64, usize, Vec<f64>, Vec<f64>)> = (0..candidates.max(1))
         .map(|c| {
             let controls = random_action(model, t_max, rng);
@@ -238,7 +222,7 @@ pub fn random_rollout(
 
 /// The applicable primitives at `q` (forward lookup within `delta`), each
 /// rolled out from `q` itself: `(primitive index, states)`.
-pub fn prop_candidates(
+pub(crate) fn prop_candidates(
     model: &dyn Dynamics,
     library: &MotionLibrary<'_>,
     q: &[f64],
@@ -251,7 +235,7 @@ pub fn prop_candidates(
 
 /// What PROP steers towards.
 #[derive(Clone, Copy, Debug)]
-pub enum Target<'a> {
+pub(crate) enum Target<'a> {
     /// A space-time state `(q, step)`: candidates are ranked by the
     /// pseudometric distance of their end state to it.
     State {
@@ -273,7 +257,7 @@ pub enum Target<'a> {
 
 impl Target<'_> {
     /// The target's state and step (for nearest neighbours).
-    pub fn anchor(&self) -> (&[f64], i64) {
+    pub(crate) fn anchor(&self) -> (&[f64], i64) {
         match *self {
             Target::State { q, step } | Target::Goal { q, step } => (q, step),
         }
@@ -294,13 +278,13 @@ impl Target<'_> {
 
 /// What one PROP attempt from a node gave.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PropAttempt {
+pub(crate) struct PropAttempt {
     /// The added node, if any.
-    pub added: Option<Added>,
+    pub(crate) added: Option<Added>,
     /// Whether any tried piece was valid: a node whose tried pieces were all
     /// invalid failed the attempt; one whose valid pieces were all
     /// duplicates did not.
-    pub any_valid: bool,
+    pub(crate) any_valid: bool,
 }
 
 /// PROP from one node: the applicable primitives' controls are rolled out
@@ -309,11 +293,11 @@ pub struct PropAttempt {
 /// region on the way) and is no duplicate is added. The [`PropAttempt`]
 /// tells the added node and whether any tried piece was valid.
 #[allow(clippy::too_many_arguments)]
-pub fn prop_from(
+pub(crate) fn prop_from(
     tree: &mut SpaceTimeTree,
     check: &ForwardCheck<'_>,
     library: &MotionLibrary<'_>,
-    node: u32,
+    node: NodeId,
     target: &Target<'_>,
     delta: f64,
     max_tries: usize,
@@ -322,7 +306,7 @@ pub fn prop_from(
     let model = check.model;
     let nx = model.nx();
     let q = tree.q(node).to_vec();
-    let step = tree.nodes[node as usize].step;
+    let step = tree.step(node);
     // Pieces that pass through the goal region come first, whatever the target.
     let mut scored: Vec<(f64, u32, Vec<f64>)> = prop_candidates(model, library, &q, delta)
         .into_iter()
@@ -360,29 +344,30 @@ pub fn prop_from(
 /// the rule, so every node can still be expanded (the planners'
 /// probabilistic completeness rests on them). `limit = 0` turns it off.
 #[derive(Clone, Debug, Default)]
-pub struct DeadEnds {
+pub(crate) struct DeadEnds {
     failures: Vec<u16>,
     limit: u16,
 }
 
 impl DeadEnds {
     /// Dead ends after `limit` failed attempts (0: never).
-    pub fn new(limit: u16) -> Self {
+    pub(crate) fn new(limit: u16) -> Self {
         Self { failures: Vec::new(), limit }
     }
 
     /// Whether PROP skips `node`.
-    pub fn is_dead(&self, node: u32) -> bool {
-        self.limit > 0 && self.failures.get(node as usize).is_some_and(|&f| f >= self.limit)
+    pub(crate) fn is_dead(&self, node: NodeId) -> bool {
+        self.limit > 0 && self.failures.get(node.index()).is_some_and(|&f| f >= self.limit)
     }
 
     /// The number of dead-end nodes.
-    pub fn count(&self) -> usize {
+    #[cfg(test)]
+    fn count(&self) -> usize {
         if self.limit == 0 { 0 } else { self.failures.iter().filter(|&&f| f >= self.limit).count() }
     }
 
-    fn record_failure(&mut self, node: u32) {
-        let i = node as usize;
+    fn record_failure(&mut self, node: NodeId) {
+        let i = node.index();
         if self.failures.len() <= i {
             self.failures.resize(i + 1, 0);
         }
@@ -396,7 +381,7 @@ impl DeadEnds {
 /// returned. A node whose tried pieces were all invalid counts one failure
 /// in `dead`.
 #[allow(clippy::too_many_arguments)]
-pub fn expand_prop(
+pub(crate) fn expand_prop(
     tree: &mut SpaceTimeTree,
     check: &ForwardCheck<'_>,
     library: &MotionLibrary<'_>,
@@ -427,26 +412,9 @@ pub fn expand_prop(
     None
 }
 
-/// The controls from the root to `node` (flat), or `None` if an edge on the
-/// branch is not an `Edge::Rollout` (then the branch does not replay).
-pub fn branch_controls(tree: &SpaceTimeTree, nu: usize, node: u32) -> Option<Vec<f64>> {
-    let mut ids = tree.branch(node);
-    ids.reverse();
-    let mut out = Vec::new();
-    for &c in &ids[1..] {
-        match tree.nodes[c as usize].edge {
-            Edge::Rollout { start, len } => {
-                out.extend_from_slice(&tree.controls[start as usize..start as usize + len as usize * nu]);
-            }
-            _ => return None,
-        }
-    }
-    Some(out)
-}
-
 /// A totally ordered `f64` for priority queues (`BTreeSet`); NaN sorts last.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Priority(pub f64);
+pub(crate) struct Priority(pub(crate) f64);
 
 impl Eq for Priority {}
 
@@ -492,7 +460,7 @@ mod tests {
     /// from the root fails.
     #[test]
     fn a_node_whose_pieces_all_fail_becomes_a_dead_end_that_prop_skips() {
-        use crate::tree::{SpaceTimeMetric, TreeDirection};
+        use crate::toolbox::tree::{Edge, SpaceTimeMetric, TreeDirection};
         use dynoflux_collision::{Motion, Obstacle, Shape};
         use dynoflux_primitives::generator::random::{RandomParams, generate_random_set};
         let m = RobotKind::Unicycle1.model();
@@ -515,8 +483,9 @@ mod tests {
         let ahead = [1.8, 1.0, 0.0];
         let target = Target::State { q: &ahead, step: 40 };
         let grow = |limit: u16| {
-            let mut tree = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), 3);
-            tree.add(&[1.0, 1.0, 0.0], 0, None, Edge::Root).unwrap();
+            let mut tree =
+                SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), m.as_ref());
+            let root = tree.add(&[1.0, 1.0, 0.0], 0, None, Edge::Root).unwrap();
             let mut dead = DeadEnds::new(limit);
             let mut stats = Stats::default();
             let mut tried = Vec::new();
@@ -526,18 +495,18 @@ mod tests {
                 assert!(added.is_none(), "a piece from the boxed-in root was valid");
                 tried.push(stats.primitive_applications - before);
             }
-            (tried, dead)
+            (tried, dead, root)
         };
         // With the rule, the root is tried 3 times, then skipped.
-        let (tried, dead) = grow(3);
+        let (tried, dead, root) = grow(3);
         assert!(tried[..3].iter().all(|&n| n > 0), "{tried:?}");
         assert_eq!(tried[3..], [0, 0]);
-        assert!(dead.is_dead(0));
+        assert!(dead.is_dead(root));
         assert_eq!(dead.count(), 1);
         // Without it, every expansion tries the root again.
-        let (tried, dead) = grow(0);
+        let (tried, dead, root) = grow(0);
         assert!(tried.iter().all(|&n| n > 0), "{tried:?}");
-        assert!(!dead.is_dead(0));
+        assert!(!dead.is_dead(root));
         assert_eq!(dead.count(), 0);
     }
 

@@ -24,40 +24,40 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::library::MotionLibrary;
 use crate::outcome::Stats;
-use crate::tree::{Edge, SpaceTimeTree, TreeDirection, expand_k};
+use crate::toolbox::tree::{Edge, NodeId, SpaceTimeTree, TreeDirection, expand_k};
 
-/// Primitive selection policy.
+/// Primitive selection policy of an Expand (PROP, which re-rolls the
+/// controls from the node, lives with the feasible forward growth in
+/// `rollout`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Policy {
+pub(crate) enum Policy {
     /// A random applicable primitive, as a delta-bounded jump.
     Rand,
     /// The applicable primitive landing nearest the target, as a jump.
     Best,
-    /// As BEST, but the controls re-rolled from the node (feasible).
-    Prop,
 }
 
 /// Everything an expansion needs besides the tree.
-pub struct ExpandContext<'a> {
+pub(crate) struct ExpandContext<'a> {
     /// Robot model.
-    pub model: &'a dyn Dynamics,
+    pub(crate) model: &'a dyn Dynamics,
     /// The world forward nodes are checked against (all obstacles).
-    pub world: &'a World,
+    pub(crate) world: &'a World,
     /// The world reverse nodes are checked against: the same world for
     /// space-time planners, the static obstacles only for the naive planner.
-    pub reverse_world: &'a World,
+    pub(crate) reverse_world: &'a World,
     /// Primitives and lookups.
-    pub library: &'a MotionLibrary<'a>,
+    pub(crate) library: &'a MotionLibrary<'a>,
     /// Discontinuity bound delta (model distance).
-    pub delta: f64,
+    pub(crate) delta: f64,
     /// Primitives tried per neighbour.
-    pub max_tries: usize,
+    pub(crate) max_tries: usize,
     /// Start state (reverse nodes must stay reachable from it in time).
-    pub start: &'a [f64],
+    pub(crate) start: &'a [f64],
     /// Goal state (forward nodes must be able to improve on `best_steps`).
-    pub goal: &'a [f64],
+    pub(crate) goal: &'a [f64],
     /// Arrival step of the best solution so far, if any.
-    pub best_steps: Option<i64>,
+    pub(crate) best_steps: Option<i64>,
 }
 
 /// An applied primitive before it becomes a node.
@@ -65,7 +65,7 @@ struct Candidate {
     landing: Vec<f64>,
     step: i64,
     edge: Edge,
-    rollout: Vec<f64>,
+    states: Vec<f64>,
 }
 
 impl ExpandContext<'_> {
@@ -96,53 +96,36 @@ impl ExpandContext<'_> {
         s.max(0.0) as i64
     }
 
-    /// The primitive `index` applied at node `(q, step)` of a tree growing in
-    /// `direction`: its states, the landing state/step and the edge.
-    fn apply(&self, direction: TreeDirection, q: &[f64], step: i64, index: u32, policy: Policy) -> Candidate {
+    /// The primitive `index` applied as a jump at node `(q, step)` of a tree
+    /// growing in `direction`: its states, the landing state/step and the edge.
+    fn apply(&self, direction: TreeDirection, q: &[f64], step: i64, index: u32) -> Candidate {
         let nx = self.nx();
         let dt = self.model.dt();
         let prim = &self.library.set.primitives[index as usize];
         let n = prim.n_steps();
-        match (direction, policy) {
-            (TreeDirection::Forward, Policy::Prop) => {
-                let states = self.model.rollout(q, prim.controls());
-                let landing = states[n * nx..].to_vec();
-                Candidate {
-                    landing,
-                    step: step + n as i64,
-                    edge: Edge::Rollout { start: 0, len: n as u32 },
-                    rollout: states,
-                }
-            }
-            (TreeDirection::Forward, _) => {
+        match direction {
+            TreeDirection::Forward => {
                 let off = self.model.offset_to(q, prim.first(), 0.0);
-                let mut states = prim.states().to_vec();
-                for k in 0..=n {
-                    self.model.shift_state(&mut states[k * nx..(k + 1) * nx], &off, k as f64 * dt);
-                }
+                let states = applied_states(self.model, self.library, index, &off);
                 let jump = self.jump_steps(q, &states[..nx]);
                 let landing = states[n * nx..].to_vec();
                 Candidate {
                     landing,
                     step: step + jump + n as i64,
                     edge: Edge::Primitive { index, offset: off, jump_steps: jump as u32 },
-                    rollout: states,
+                    states,
                 }
             }
-            (TreeDirection::Reverse, _) => {
-                let n_dt = n as f64 * dt;
-                let off = self.model.offset_to(q, prim.last(), n_dt);
-                let mut states = prim.states().to_vec();
-                for k in 0..=n {
-                    self.model.shift_state(&mut states[k * nx..(k + 1) * nx], &off, k as f64 * dt);
-                }
+            TreeDirection::Reverse => {
+                let off = self.model.offset_to(q, prim.last(), n as f64 * dt);
+                let states = applied_states(self.model, self.library, index, &off);
                 let jump = self.jump_steps(&states[n * nx..], q);
                 let landing = states[..nx].to_vec();
                 Candidate {
                     landing,
                     step: step - jump - n as i64,
                     edge: Edge::Primitive { index, offset: off, jump_steps: jump as u32 },
-                    rollout: states,
+                    states,
                 }
             }
         }
@@ -202,7 +185,7 @@ impl ExpandContext<'_> {
 /// Expand(T, target): from the `ceil(log(|T| + 1))` nearest time-consistent
 /// nodes, the first valid new node by `policy` is added (duplicates closer
 /// than `delta / 2` in the tree's metric are rejected). Returns its id.
-pub fn expand(
+pub(crate) fn expand(
     tree: &mut SpaceTimeTree,
     ctx: &ExpandContext<'_>,
     target: &[f64],
@@ -210,11 +193,11 @@ pub fn expand(
     policy: Policy,
     rng: &mut ChaCha8Rng,
     stats: &mut Stats,
-) -> Option<u32> {
+) -> Option<NodeId> {
     let model = ctx.model;
     let nx = model.nx();
     let timed = tree.metric().timed();
-    let direction = tree.direction;
+    let direction = tree.direction();
     let k = expand_k(tree.len());
     let mut neighbours = Vec::new();
     tree.nearest_consistent(model, target, target_step, k, &mut neighbours);
@@ -228,10 +211,7 @@ pub fn expand(
     };
     let mut applicable = Vec::new();
     for nb in neighbours {
-        let (q, step) = {
-            let n = &tree.nodes[nb as usize];
-            (n.q[..nx].to_vec(), n.step)
-        };
+        let (q, step) = (tree.q(nb).to_vec(), tree.step(nb));
         index.query(&q, ctx.delta, &mut applicable);
         if applicable.is_empty() {
             continue;
@@ -247,7 +227,7 @@ pub fn expand(
                 v.truncate(ctx.max_tries);
                 v
             }
-            Policy::Best | Policy::Prop => {
+            Policy::Best => {
                 let mut scored: Vec<(f64, u32)> = applicable
                     .iter()
                     .map(|&i| {
@@ -261,16 +241,16 @@ pub fn expand(
         };
         for i in order {
             stats.primitive_applications += 1;
-            let c = ctx.apply(direction, &q, step, i, policy);
+            let c = ctx.apply(direction, &q, step, i);
             if !ctx.time_admissible(direction, timed, &c.landing, c.step) {
                 continue;
             }
             // Every state of the applied primitive at its own time.
             let first_step = match direction {
-                TreeDirection::Forward => c.step - (c.rollout.len() / nx - 1) as i64,
+                TreeDirection::Forward => c.step - (c.states.len() / nx - 1) as i64,
                 TreeDirection::Reverse => c.step,
             };
-            if !ctx.states_valid(world, &c.rollout, first_step, stats) {
+            if !ctx.states_valid(world, &c.states, first_step, stats) {
                 continue;
             }
             if let Some((_, d)) = tree.nearest_any(model, &c.landing, c.step)
@@ -278,16 +258,7 @@ pub fn expand(
             {
                 continue;
             }
-            let edge = match c.edge {
-                Edge::Rollout { len, .. } => {
-                    let start = tree.controls.len() as u32;
-                    let prim = &ctx.library.set.primitives[i as usize];
-                    tree.controls.extend_from_slice(prim.controls());
-                    Edge::Rollout { start, len }
-                }
-                e => e,
-            };
-            return tree.add(&c.landing, c.step, Some(nb), edge).ok();
+            return tree.add(&c.landing, c.step, Some(nb), c.edge).ok();
         }
     }
     None
@@ -297,7 +268,7 @@ pub fn expand(
 /// to it decreases (at most `max_steps` times, stopping within `delta`).
 /// Returns the last node added.
 #[allow(clippy::too_many_arguments)]
-pub fn connect(
+pub(crate) fn connect(
     tree: &mut SpaceTimeTree,
     ctx: &ExpandContext<'_>,
     target: &[f64],
@@ -306,13 +277,12 @@ pub fn connect(
     max_steps: usize,
     rng: &mut ChaCha8Rng,
     stats: &mut Stats,
-) -> Option<u32> {
+) -> Option<NodeId> {
     let mut best = f64::INFINITY;
     let mut last = None;
     for _ in 0..max_steps {
         let Some(id) = expand(tree, ctx, target, target_step, policy, rng, stats) else { break };
-        let n = &tree.nodes[id as usize];
-        let d = tree.metric().distance(ctx.model, &n.q[..ctx.model.nx()], n.step, target, target_step);
+        let d = tree.metric().distance(ctx.model, tree.q(id), tree.step(id), target, target_step);
         last = Some(id);
         if d >= best || d <= ctx.delta {
             break;
@@ -323,7 +293,12 @@ pub fn connect(
 }
 
 /// The states of the applied primitive of a primitive edge (for extraction).
-pub fn applied_states(model: &dyn Dynamics, library: &MotionLibrary<'_>, index: u32, offset: &Offset) -> Vec<f64> {
+pub(crate) fn applied_states(
+    model: &dyn Dynamics,
+    library: &MotionLibrary<'_>,
+    index: u32,
+    offset: &Offset,
+) -> Vec<f64> {
     let nx = model.nx();
     let dt = model.dt();
     let prim = &library.set.primitives[index as usize];

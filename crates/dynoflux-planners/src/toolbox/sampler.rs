@@ -18,34 +18,33 @@ use rand_chacha::ChaCha8Rng;
 
 /// The state of the time window and the batch counter.
 #[derive(Clone, Debug, PartialEq)]
-pub struct TimeWindow {
+pub(crate) struct TimeWindow {
     /// Lower bound [s]: `t_lb(start, goal)`.
-    pub lower: f64,
+    pub(crate) lower: f64,
     /// Current upper bound [s].
-    pub upper: f64,
+    pub(crate) upper: f64,
     /// Samples per batch `b`.
-    pub batch: u64,
+    pub(crate) batch: u64,
     /// Growth factor `f` of the upper bound per batch.
-    pub factor: f64,
+    pub(crate) factor: f64,
     /// Largest upper bound [s] the expansion may reach (infinite: no cap).
-    pub horizon: f64,
+    pub(crate) horizon: f64,
     drawn: u64,
     solved: bool,
-    grown: u64,
 }
 
 /// One conditional sample: a state and a time step.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Sample {
+pub(crate) struct Sample {
     /// State.
-    pub q: Vec<f64>,
+    pub(crate) q: Vec<f64>,
     /// Time [s].
-    pub t: f64,
+    pub(crate) t: f64,
 }
 
 impl TimeWindow {
     /// The initial window for a start-goal pair.
-    pub fn new(model: &dyn Dynamics, start: &[f64], goal: &[f64], batch: u64, factor: f64) -> Self {
+    pub(crate) fn new(model: &dyn Dynamics, start: &[f64], goal: &[f64], batch: u64, factor: f64) -> Self {
         let lower = model.lower_bound_time(start, goal);
         Self {
             lower,
@@ -55,44 +54,32 @@ impl TimeWindow {
             horizon: f64::INFINITY,
             drawn: 0,
             solved: false,
-            grown: 0,
         }
     }
 
     /// The same window with its expansion capped at `horizon` [s] (never
     /// below the lower bound, so the window is never empty).
-    pub fn with_horizon(mut self, horizon: f64) -> Self {
+    pub(crate) fn with_horizon(mut self, horizon: f64) -> Self {
         self.horizon = horizon.max(self.lower);
         self.upper = self.upper.min(self.horizon);
         self
     }
 
-    /// Whether a solution has fixed the window.
-    pub fn is_solved(&self) -> bool {
-        self.solved
-    }
-
-    /// How many times the upper bound has grown.
-    pub fn times_grown(&self) -> u64 {
-        self.grown
-    }
-
     /// Fixes the upper bound at the best arrival time `best` [s] and stops
     /// the expansion.
-    pub fn tighten(&mut self, best: f64) {
+    pub(crate) fn tighten(&mut self, best: f64) {
         self.solved = true;
         self.upper = best;
     }
 
     /// Counts one sample; returns `Some((old, new))` upper bounds when the
     /// batch is exhausted and the window grew (not at the horizon).
-    pub fn count_sample(&mut self) -> Option<(f64, f64)> {
+    pub(crate) fn count_sample(&mut self) -> Option<(f64, f64)> {
         self.drawn += 1;
         if !self.solved && self.drawn >= self.batch && self.upper < self.horizon {
             self.drawn = 0;
             let old = self.upper;
             self.upper = (self.upper * self.factor).min(self.horizon);
-            self.grown += 1;
             return Some((old, self.upper));
         }
         None
@@ -103,7 +90,7 @@ impl TimeWindow {
     /// `[t_lb(start, q), upper - t_lb(q, goal)]`, redrawing when that interval
     /// is empty (at most `tries` times; `None` if all were empty).
     #[allow(clippy::too_many_arguments)]
-    pub fn sample(
+    pub(crate) fn sample(
         &mut self,
         model: &dyn Dynamics,
         rng: &mut ChaCha8Rng,

@@ -22,7 +22,7 @@ use kiddo::{MutableKdTree, SquaredEuclidean};
 
 /// Which way a tree grows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TreeDirection {
+pub(crate) enum TreeDirection {
     /// From the start, forward in time.
     Forward,
     /// From goal roots, backward in time (reversed primitives).
@@ -31,7 +31,7 @@ pub enum TreeDirection {
 
 /// How a node was reached from its parent.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Edge {
+pub(crate) enum Edge {
     /// A root (the start, or a goal root).
     Root,
     /// A delta-discontinuity-bounded primitive: `jump_steps` steps of jump,
@@ -55,24 +55,36 @@ pub enum Edge {
     },
 }
 
+/// The id of a node in one tree: its insertion index. Ids are only
+/// meaningful for the tree that returned them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub(crate) struct NodeId(u32);
+
+impl NodeId {
+    /// The position of the node in its tree's insertion order.
+    pub(crate) fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
 /// One node of a tree.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Node {
+struct Node {
     /// State (first `nx` entries).
-    pub q: [f64; MAX_NX],
+    q: [f64; MAX_NX],
     /// Clock time in steps of `dt` from the start (`t = step * dt`).
-    pub step: i64,
+    step: i64,
     /// Parent node (towards the root).
-    pub parent: Option<u32>,
+    parent: Option<NodeId>,
     /// How this node was reached.
-    pub edge: Edge,
+    edge: Edge,
     /// The root this node descends from (goal roots differ in time).
-    pub root: u32,
+    root: NodeId,
 }
 
 /// Embedding and metric of the space-time pseudometric for one model.
 #[derive(Clone, Debug)]
-pub struct SpaceTimeMetric {
+pub(crate) struct SpaceTimeMetric {
     parts: Vec<(usize, f64, bool)>,
     lambda: f64,
     dt: f64,
@@ -84,7 +96,7 @@ impl SpaceTimeMetric {
     /// The metric with weight `lambda` in `[0, 1)` on time; `timed = false`
     /// gives the plain `d_Q` of the naive planner (no time coordinate, no
     /// time consistency).
-    pub fn new(model: &dyn Dynamics, lambda: f64, timed: bool) -> Self {
+    pub(crate) fn new(model: &dyn Dynamics, lambda: f64, timed: bool) -> Self {
         let nx = model.nx();
         let zero = [0.0; MAX_NX];
         let mut parts = Vec::new();
@@ -103,22 +115,23 @@ impl SpaceTimeMetric {
     }
 
     /// Number of embedding coordinates (state parts plus time).
-    pub fn dims(&self) -> usize {
+    pub(crate) fn dims(&self) -> usize {
         self.dims
     }
 
     /// Whether time is a dimension.
-    pub fn timed(&self) -> bool {
+    pub(crate) fn timed(&self) -> bool {
         self.timed
     }
 
     /// The time weight lambda.
-    pub fn lambda(&self) -> f64 {
+    #[cfg(test)]
+    fn lambda(&self) -> f64 {
         self.lambda
     }
 
     /// `(1 - lambda) d_Q(a, b) + lambda |t_b - t_a|` (times in steps).
-    pub fn distance(&self, model: &dyn Dynamics, a: &[f64], sa: i64, b: &[f64], sb: i64) -> f64 {
+    pub(crate) fn distance(&self, model: &dyn Dynamics, a: &[f64], sa: i64, b: &[f64], sb: i64) -> f64 {
         (1.0 - self.lambda) * model.distance(a, b) + self.lambda * ((sb - sa) as f64 * self.dt).abs()
     }
 
@@ -182,79 +195,153 @@ macro_rules! kd {
 kd!(K3 = 3, K4 = 4, K5 = 5, K6 = 6, K7 = 7, K8 = 8, K9 = 9);
 
 /// A space-time tree: nodes, the rollout controls of its feasible edges, and
-/// the nearest-neighbour structure.
-pub struct SpaceTimeTree {
-    /// Growth direction.
-    pub direction: TreeDirection,
+/// the nearest-neighbour index over the nodes. Nodes are only added, never
+/// removed, so the index always holds exactly the nodes.
+pub(crate) struct SpaceTimeTree {
+    direction: TreeDirection,
     /// All nodes; index = node id.
-    pub nodes: Vec<Node>,
+    nodes: Vec<Node>,
     /// Controls of `Edge::Rollout` edges, flat.
-    pub controls: Vec<f64>,
+    controls: Vec<f64>,
     metric: SpaceTimeMetric,
     kd: Kd,
     nx: usize,
+    nu: usize,
     scratch: Vec<u32>,
 }
 
 /// Inserting into the k-d tree failed (kiddo's bucket could not split).
 #[derive(Debug, thiserror::Error)]
 #[error("nearest-neighbour index rejected node {node}: {reason}")]
-pub struct TreeError {
+pub(crate) struct TreeError {
     node: u32,
     reason: String,
 }
 
 impl SpaceTimeTree {
-    /// An empty tree.
-    pub fn new(direction: TreeDirection, metric: SpaceTimeMetric, nx: usize) -> Self {
+    /// An empty tree for `model`'s states and controls.
+    pub(crate) fn new(direction: TreeDirection, metric: SpaceTimeMetric, model: &dyn Dynamics) -> Self {
         let kd = Kd::new(metric.dims());
-        Self { direction, nodes: Vec::new(), controls: Vec::new(), metric, kd, nx, scratch: Vec::new() }
+        let (nx, nu) = (model.nx(), model.nu());
+        Self { direction, nodes: Vec::new(), controls: Vec::new(), metric, kd, nx, nu, scratch: Vec::new() }
+    }
+
+    /// Which way the tree grows.
+    pub(crate) fn direction(&self) -> TreeDirection {
+        self.direction
     }
 
     /// Number of nodes.
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.nodes.len()
     }
 
     /// Whether the tree has no node.
-    pub fn is_empty(&self) -> bool {
+    pub(crate) fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }
 
+    /// The ids of the nodes from insertion index `first` on, in insertion order.
+    pub(crate) fn ids_from(&self, first: usize) -> impl Iterator<Item = NodeId> + use<> {
+        (first as u32..self.nodes.len() as u32).map(NodeId)
+    }
+
     /// The metric.
-    pub fn metric(&self) -> &SpaceTimeMetric {
+    pub(crate) fn metric(&self) -> &SpaceTimeMetric {
         &self.metric
     }
 
+    fn node(&self, i: NodeId) -> &Node {
+        &self.nodes[i.index()]
+    }
+
     /// State of node `i`.
-    pub fn q(&self, i: u32) -> &[f64] {
-        &self.nodes[i as usize].q[..self.nx]
+    pub(crate) fn q(&self, i: NodeId) -> &[f64] {
+        &self.node(i).q[..self.nx]
+    }
+
+    /// Clock time of node `i` in steps of `dt` from the start.
+    pub(crate) fn step(&self, i: NodeId) -> i64 {
+        self.node(i).step
+    }
+
+    /// Parent of node `i` (`None` for a root).
+    pub(crate) fn parent(&self, i: NodeId) -> Option<NodeId> {
+        self.node(i).parent
+    }
+
+    /// The root node `i` descends from.
+    pub(crate) fn root(&self, i: NodeId) -> NodeId {
+        self.node(i).root
+    }
+
+    /// Clock time in steps of the root node `i` descends from (for a reverse
+    /// tree: the arrival time of the goal root).
+    pub(crate) fn root_step(&self, i: NodeId) -> i64 {
+        self.step(self.root(i))
+    }
+
+    /// How node `i` was reached from its parent.
+    pub(crate) fn edge(&self, i: NodeId) -> &Edge {
+        &self.node(i).edge
+    }
+
+    /// The controls of node `i`'s edge if it is an `Edge::Rollout` (flat, `len * nu`).
+    pub(crate) fn rollout_controls(&self, i: NodeId) -> Option<&[f64]> {
+        match *self.edge(i) {
+            Edge::Rollout { start, len } => {
+                Some(&self.controls[start as usize..start as usize + len as usize * self.nu])
+            }
+            _ => None,
+        }
     }
 
     /// Adds a node and returns its id.
-    pub fn add(&mut self, q: &[f64], step: i64, parent: Option<u32>, edge: Edge) -> Result<u32, TreeError> {
-        let id = self.nodes.len() as u32;
+    pub(crate) fn add(
+        &mut self,
+        q: &[f64],
+        step: i64,
+        parent: Option<NodeId>,
+        edge: Edge,
+    ) -> Result<NodeId, TreeError> {
+        let id = NodeId(self.nodes.len() as u32);
         let mut qa = [0.0; MAX_NX];
         qa[..self.nx].copy_from_slice(&q[..self.nx]);
         let root = match parent {
-            Some(p) => self.nodes[p as usize].root,
+            Some(p) => self.root(p),
             None => id,
         };
         let mut e = [0.0; 9];
-        self.metric.embed(q, step, id as f64 * 1e-12, &mut e);
-        self.kd.add(&e, id).map_err(|reason| TreeError { node: id, reason })?;
+        self.metric.embed(q, step, id.0 as f64 * 1e-12, &mut e);
+        self.kd.add(&e, id.0).map_err(|reason| TreeError { node: id.0, reason })?;
         self.nodes.push(Node { q: qa, step, parent, edge, root });
         Ok(id)
+    }
+
+    /// Adds a node reached from `parent` by the feasible rollout of
+    /// `controls` (flat, whole steps): an `Edge::Rollout` whose controls the
+    /// tree keeps.
+    pub(crate) fn add_rollout(
+        &mut self,
+        q: &[f64],
+        step: i64,
+        parent: NodeId,
+        controls: &[f64],
+    ) -> Result<NodeId, TreeError> {
+        let start = self.controls.len();
+        self.controls.extend_from_slice(controls);
+        let edge = Edge::Rollout { start: start as u32, len: (controls.len() / self.nu) as u32 };
+        self.add(q, step, Some(parent), edge).inspect_err(|_| self.controls.truncate(start))
     }
 
     /// Whether this tree's node `i` can be connected with target `(q, step)`
     /// respecting time: forward trees need the target later by at least
     /// `t_lb(node, target)`, reverse trees earlier by `t_lb(target, node)`.
-    pub fn consistent(&self, model: &dyn Dynamics, i: u32, q: &[f64], step: i64) -> bool {
+    pub(crate) fn consistent(&self, model: &dyn Dynamics, i: NodeId, q: &[f64], step: i64) -> bool {
         if !self.metric.timed {
             return true;
         }
-        let n = &self.nodes[i as usize];
+        let n = self.node(i);
         let dt = model.dt();
         match self.direction {
             TreeDirection::Forward => {
@@ -269,9 +356,16 @@ impl SpaceTimeTree {
     /// Up to `k` nearest nodes to `(q, step)` by the pseudometric among the
     /// time-consistent ones, nearest first. Looks at `2k + 6` embedding
     /// candidates; if none is consistent it widens once to 4 times as many,
-    /// then gives up (the sample is then unreachable from near nodes; a
-    /// wider search costs more than a new sample, measured on the wait room).
-    pub fn nearest_consistent(&mut self, model: &dyn Dynamics, q: &[f64], step: i64, k: usize, out: &mut Vec<u32>) {
+    /// then gives up (the sample is then unreachable from near nodes, and a
+    /// new sample is cheaper than a wider search).
+    pub(crate) fn nearest_consistent(
+        &mut self,
+        model: &dyn Dynamics,
+        q: &[f64],
+        step: i64,
+        k: usize,
+        out: &mut Vec<NodeId>,
+    ) {
         out.clear();
         let mut e = [0.0; 9];
         self.metric.embed(q, step, 0.0, &mut e);
@@ -279,11 +373,12 @@ impl SpaceTimeTree {
         for _widen in 0..2 {
             let mut cands = std::mem::take(&mut self.scratch);
             self.kd.nearest(&e, n.min(self.nodes.len()), &mut cands);
-            let mut scored: Vec<(f64, u32)> = cands
+            let mut scored: Vec<(f64, NodeId)> = cands
                 .iter()
-                .filter(|&&i| self.consistent(model, i, q, step))
-                .map(|&i| {
-                    let nd = &self.nodes[i as usize];
+                .map(|&i| NodeId(i))
+                .filter(|&i| self.consistent(model, i, q, step))
+                .map(|i| {
+                    let nd = self.node(i);
                     (self.metric.distance(model, &nd.q[..self.nx], nd.step, q, step), i)
                 })
                 .collect();
@@ -302,7 +397,7 @@ impl SpaceTimeTree {
 
     /// The nearest node by the pseudometric (ignoring time consistency) and
     /// its distance, or `None` for an empty tree.
-    pub fn nearest_any(&mut self, model: &dyn Dynamics, q: &[f64], step: i64) -> Option<(u32, f64)> {
+    pub(crate) fn nearest_any(&mut self, model: &dyn Dynamics, q: &[f64], step: i64) -> Option<(NodeId, f64)> {
         let mut e = [0.0; 9];
         self.metric.embed(q, step, 0.0, &mut e);
         let mut cands = std::mem::take(&mut self.scratch);
@@ -310,8 +405,8 @@ impl SpaceTimeTree {
         let best = cands
             .iter()
             .map(|&i| {
-                let nd = &self.nodes[i as usize];
-                (self.metric.distance(model, &nd.q[..self.nx], nd.step, q, step), i)
+                let nd = self.node(NodeId(i));
+                (self.metric.distance(model, &nd.q[..self.nx], nd.step, q, step), NodeId(i))
             })
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         self.scratch = cands;
@@ -319,18 +414,30 @@ impl SpaceTimeTree {
     }
 
     /// Node ids from `i` up to its root, `i` first.
-    pub fn branch(&self, mut i: u32) -> Vec<u32> {
+    pub(crate) fn branch(&self, mut i: NodeId) -> Vec<NodeId> {
         let mut out = vec![i];
-        while let Some(p) = self.nodes[i as usize].parent {
+        while let Some(p) = self.parent(i) {
             out.push(p);
             i = p;
         }
         out
     }
+
+    /// The controls from the root to `node` (flat), or `None` if an edge on
+    /// the branch is not an `Edge::Rollout` (then the branch does not replay).
+    pub(crate) fn branch_controls(&self, node: NodeId) -> Option<Vec<f64>> {
+        let mut ids = self.branch(node);
+        ids.reverse();
+        let mut out = Vec::new();
+        for &c in &ids[1..] {
+            out.extend_from_slice(self.rollout_controls(c)?);
+        }
+        Some(out)
+    }
 }
 
 /// `ceil(log(n + 1))`, at least 1: how many neighbours Expand tries.
-pub fn expand_k(n: usize) -> usize {
+pub(crate) fn expand_k(n: usize) -> usize {
     ((n as f64 + 1.0).ln().ceil() as usize).max(1)
 }
 
@@ -342,7 +449,7 @@ mod tests {
     #[test]
     fn a_node_in_the_future_is_never_a_forward_parent() {
         let m = RobotKind::Unicycle1.model();
-        let mut t = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), 3);
+        let mut t = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), m.as_ref());
         // Nodes at the same place at steps 0, 10, ..., 190; and some elsewhere.
         for k in 0..20 {
             t.add(&[1.0, 1.0, 0.0], k * 10, None, Edge::Root).unwrap();
@@ -354,19 +461,19 @@ mod tests {
             // At step 0 nothing is consistent: the nearest node is 0.4 s away.
             assert_eq!(out.is_empty(), target_step == 0, "target step {target_step}");
             for &i in &out {
-                let n = &t.nodes[i as usize];
-                assert!(n.step <= target_step, "node at step {} offered for a target at {target_step}", n.step);
-                let dt_avail = (target_step - n.step) as f64 * m.dt();
-                assert!(m.lower_bound_time(&n.q[..3], &[1.2, 1.0, 0.0]) <= dt_avail + 1e-9);
+                let step = t.step(i);
+                assert!(step <= target_step, "node at step {step} offered for a target at {target_step}");
+                let dt_avail = (target_step - step) as f64 * m.dt();
+                assert!(m.lower_bound_time(t.q(i), &[1.2, 1.0, 0.0]) <= dt_avail + 1e-9);
             }
         }
         // Reverse trees: only nodes later than the target.
-        let mut r = SpaceTimeTree::new(TreeDirection::Reverse, SpaceTimeMetric::new(m.as_ref(), 0.2, true), 3);
+        let mut r = SpaceTimeTree::new(TreeDirection::Reverse, SpaceTimeMetric::new(m.as_ref(), 0.2, true), m.as_ref());
         for k in 0..20 {
             r.add(&[1.0, 1.0, 0.0], k * 10, None, Edge::Root).unwrap();
         }
         r.nearest_consistent(m.as_ref(), &[1.0, 1.0, 0.0], 55, 20, &mut out);
-        assert!(out.iter().all(|&i| r.nodes[i as usize].step >= 55));
+        assert!(out.iter().all(|&i| r.step(i) >= 55));
         assert_eq!(out.len(), 14);
     }
 
@@ -375,13 +482,15 @@ mod tests {
         let m = RobotKind::Unicycle1.model();
         let delta = 0.3;
         let q = [1.0, 1.0, 0.0];
-        let mut st = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), 3);
+        let mut st =
+            SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), m.as_ref());
         st.add(&q, 0, None, Edge::Root).unwrap();
         // 5 s later: pseudometric 0.2 * 5 = 1.0 > delta / 2.
         let (_, d) = st.nearest_any(m.as_ref(), &q, 50).unwrap();
         assert!(d > 0.5 * delta);
         // In state space (the naive planner) it is a duplicate: this is Remark 1.
-        let mut naive = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, false), 3);
+        let mut naive =
+            SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, false), m.as_ref());
         naive.add(&q, 0, None, Edge::Root).unwrap();
         let (_, d) = naive.nearest_any(m.as_ref(), &q, 50).unwrap();
         assert!(d < 0.5 * delta);
@@ -391,7 +500,7 @@ mod tests {
     #[test]
     fn many_nodes_on_grid_times_and_equal_values_insert_fine() {
         let m = RobotKind::Unicycle2.model();
-        let mut t = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), 5);
+        let mut t = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), m.as_ref());
         for i in 0..2000 {
             // Constant velocities and only 4 distinct times: kiddo needs the tie-breaker.
             t.add(&[(i % 7) as f64, (i % 5) as f64, 0.0, 0.0, 0.0], (i % 4) as i64, None, Edge::Root).unwrap();

@@ -41,16 +41,16 @@ use std::time::Instant;
 use dynoflux_dynamics::random::uniform;
 use rand_chacha::ChaCha8Rng;
 
-use crate::expand::{ExpandContext, Policy, connect, expand};
 use crate::outcome::{Outcome, Stats, Status};
 use crate::params::{
     BATCH, CONNECT_STEPS, DDP_MAX_ITER, GOAL_ROOTS, HORIZON, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR,
 };
 use crate::planner::{Planner, Problem};
-use crate::repair::{ShortenBudget, assemble, repair, shorten};
-use crate::sampler::TimeWindow;
 use crate::termination::Termination;
-use crate::tree::{Edge, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
+use crate::toolbox::expand::{ExpandContext, Policy, connect, expand};
+use crate::toolbox::repair::{ShortenBudget, assemble, repair, shorten};
+use crate::toolbox::sampler::TimeWindow;
+use crate::toolbox::tree::{Edge, NodeId, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
 
 /// The parameters of ST-Db-RRT and their defaults (the paper's study).
 pub const ST_DB_RRT_PARAMS: &[ParamSpec] = &[
@@ -161,12 +161,11 @@ impl Planner for StDbRrt {
         let (delta, lambda) = (p.get("delta"), p.get("lambda"));
         let model = problem.model;
         let dt = model.dt();
-        let nx = model.nx();
         let world = problem.world();
         let (lo, hi) = (world.min(), world.max());
         let metric = SpaceTimeMetric::new(model, lambda, true);
-        let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), nx);
-        let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, nx);
+        let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), model);
+        let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, model);
         let _ = fwd.add(problem.start(), 0, None, Edge::Root);
         let mut window =
             TimeWindow::new(model, problem.start(), problem.goal(), p.get("batch") as u64, p.get("range_factor"))
@@ -176,7 +175,7 @@ impl Planner for StDbRrt {
 
         let mut outcome = Outcome::empty(Status::NoSolution, Stats::default());
         let mut best_steps: Option<i64> = None;
-        let mut tried: HashSet<(u32, u32)> = HashSet::new();
+        let mut tried: HashSet<(NodeId, NodeId)> = HashSet::new();
         let mut iterations = 0u64;
         while !termination.should_stop(started, iterations, outcome.solutions.len()) {
             iterations += 1;
@@ -205,7 +204,7 @@ impl Planner for StDbRrt {
                 continue;
             }
             let Some(new) = expand(a, &ctx, &sample.q, step, Policy::Rand, rng, &mut stats) else { continue };
-            let (tq, ts) = (a.q(new).to_vec(), a.nodes[new as usize].step);
+            let (tq, ts) = (a.q(new).to_vec(), a.step(new));
             connect(b, &ctx, &tq, ts, Policy::Best, p.get("connect_steps") as usize, rng, &mut stats);
             let mut near = Vec::new();
             b.nearest_consistent(model, &tq, ts, 1, &mut near);
@@ -214,8 +213,7 @@ impl Planner for StDbRrt {
                 continue;
             }
             let (fi, ri) = if forward_first { (new, other) } else { (other, new) };
-            let root = rev.nodes[ri as usize].root;
-            let arrival = rev.nodes[root as usize].step;
+            let arrival = rev.root_step(ri);
             if best_steps.is_some_and(|bs| arrival >= bs) || !tried.insert((fi, ri)) {
                 continue;
             }

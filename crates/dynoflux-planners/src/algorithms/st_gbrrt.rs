@@ -45,21 +45,21 @@ use dynoflux_dynamics::random::unit;
 use dynoflux_dynamics::{Dynamics, RobotKind};
 use rand_chacha::ChaCha8Rng;
 
-use crate::expand::{ExpandContext, Policy, expand};
+use crate::algorithms::GrownTrees;
+use crate::algorithms::st_db_rrt::{add_goal_roots, precheck};
 use crate::outcome::{Outcome, Stats, Status};
 use crate::params::{
     BATCH, GOAL_ROOTS, HORIZON, LAMBDA, ParamError, ParamSpec, ParamValues, RANGE_FACTOR, ROLLOUT_T_MAX,
 };
 use crate::planner::{Planner, Problem};
-use crate::repair::checked_solution;
-use crate::rollout::{
-    Added, ForwardCheck, GrownTrees, Priority, Target, branch_controls, default_rollout_duration, prop_from,
-    random_rollout,
-};
-use crate::sampler::TimeWindow;
-use crate::st_db_rrt::{add_goal_roots, precheck};
 use crate::termination::Termination;
-use crate::tree::{Edge, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
+use crate::toolbox::expand::{ExpandContext, Policy, expand};
+use crate::toolbox::repair::checked_solution;
+use crate::toolbox::rollout::{
+    Added, ForwardCheck, Priority, Target, default_rollout_duration, prop_from, random_rollout,
+};
+use crate::toolbox::sampler::TimeWindow;
+use crate::toolbox::tree::{Edge, NodeId, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
 
 /// The parameters of ST-GBRRT and their defaults.
 pub const ST_GBRRT_PARAMS: &[ParamSpec] = &[
@@ -146,7 +146,7 @@ const HEURISTIC_NEIGHBOURS: usize = 8;
 /// empty world) and the forward tree only explored. With 1.0 ST-GBRRT solved
 /// the rotor's empty world 5 of 5 and its moving ceiling 4 of 5 in 20 s,
 /// against 0 of 5 each with 0.3.
-pub fn default_r_max(model: &dyn Dynamics) -> f64 {
+pub(crate) fn default_r_max(model: &dyn Dynamics) -> f64 {
     match RobotKind::from_dynobench_id(model.id()) {
         Ok(RobotKind::PlanarRotor) => 1.0,
         _ => 0.3,
@@ -169,7 +169,7 @@ impl Default for StGbrrt {
 #[derive(Clone, Copy, Debug)]
 struct Heuristic {
     key: f64,
-    reverse: u32,
+    reverse: NodeId,
     uses: u32,
 }
 
@@ -177,27 +177,26 @@ struct Heuristic {
 /// open set of nodes to exploit.
 struct Guidance {
     heuristic: Vec<Option<Heuristic>>,
-    open: BTreeSet<(Priority, u32)>,
+    open: BTreeSet<(Priority, NodeId)>,
     r_max: f64,
     weight: f64,
 }
 
 impl Guidance {
     /// `f = t_v + w * (t_lb(v, u) + c2g(u))` [s].
-    fn key(&self, problem: &Problem<'_>, fwd: &SpaceTimeTree, v: u32, rev: &SpaceTimeTree, u: u32) -> f64 {
+    fn key(&self, problem: &Problem<'_>, fwd: &SpaceTimeTree, v: NodeId, rev: &SpaceTimeTree, u: NodeId) -> f64 {
         let dt = problem.model.dt();
-        let nu = &rev.nodes[u as usize];
-        let c2g = (rev.nodes[nu.root as usize].step - nu.step) as f64 * dt;
-        let t_v = fwd.nodes[v as usize].step as f64 * dt;
+        let c2g = (rev.root_step(u) - rev.step(u)) as f64 * dt;
+        let t_v = fwd.step(v) as f64 * dt;
         t_v + self.weight * (problem.model.lower_bound_time(fwd.q(v), rev.q(u)) + c2g)
     }
 
     /// Gives forward node `v` the heuristic of reverse node `u` if it is better.
-    fn offer(&mut self, v: u32, key: f64, u: u32) {
-        if self.heuristic.len() <= v as usize {
-            self.heuristic.resize(v as usize + 1, None);
+    fn offer(&mut self, v: NodeId, key: f64, u: NodeId) {
+        if self.heuristic.len() <= v.index() {
+            self.heuristic.resize(v.index() + 1, None);
         }
-        let slot = &mut self.heuristic[v as usize];
+        let slot = &mut self.heuristic[v.index()];
         if slot.is_some_and(|h| key >= h.key) {
             return;
         }
@@ -209,9 +208,9 @@ impl Guidance {
     }
 
     /// A new forward node looks for reverse nodes within `r_max`.
-    fn forward_added(&mut self, problem: &Problem<'_>, fwd: &SpaceTimeTree, rev: &mut SpaceTimeTree, v: u32) {
+    fn forward_added(&mut self, problem: &Problem<'_>, fwd: &SpaceTimeTree, rev: &mut SpaceTimeTree, v: NodeId) {
         let model = problem.model;
-        let (q, step) = (fwd.q(v).to_vec(), fwd.nodes[v as usize].step);
+        let (q, step) = (fwd.q(v).to_vec(), fwd.step(v));
         let mut near = Vec::new();
         rev.nearest_consistent(model, &q, step, HEURISTIC_NEIGHBOURS, &mut near);
         for u in near {
@@ -223,9 +222,9 @@ impl Guidance {
     }
 
     /// A new reverse node offers itself to the forward nodes within `r_max`.
-    fn reverse_added(&mut self, problem: &Problem<'_>, fwd: &mut SpaceTimeTree, rev: &SpaceTimeTree, u: u32) {
+    fn reverse_added(&mut self, problem: &Problem<'_>, fwd: &mut SpaceTimeTree, rev: &SpaceTimeTree, u: NodeId) {
         let model = problem.model;
-        let (q, step) = (rev.q(u).to_vec(), rev.nodes[u as usize].step);
+        let (q, step) = (rev.q(u).to_vec(), rev.step(u));
         let mut near = Vec::new();
         fwd.nearest_consistent(model, &q, step, HEURISTIC_NEIGHBOURS, &mut near);
         for v in near {
@@ -237,16 +236,16 @@ impl Guidance {
     }
 
     /// Takes the most promising forward node and its reverse node out of the open set.
-    fn pop(&mut self) -> Option<(u32, u32)> {
+    fn pop(&mut self) -> Option<(NodeId, NodeId)> {
         let (_, v) = self.open.pop_first()?;
-        let h = self.heuristic[v as usize].as_mut()?;
+        let h = self.heuristic[v.index()].as_mut()?;
         h.uses += 1;
         Some((v, h.reverse))
     }
 
     /// Puts an exploited node back if it may be exploited again.
-    fn reuse(&mut self, v: u32, repeats: u32) {
-        if let Some(h) = self.heuristic[v as usize]
+    fn reuse(&mut self, v: NodeId, repeats: u32) {
+        if let Some(h) = self.heuristic[v.index()]
             && h.uses < repeats
         {
             self.open.insert((Priority(h.key), v));
@@ -257,7 +256,7 @@ impl Guidance {
 impl StGbrrt {
     /// Plans like [`Planner::solve`] and also returns both trees (for tests
     /// that replay the forward tree's edges, and for pictures).
-    pub fn solve_with_trees(
+    pub(crate) fn solve_with_trees(
         &self,
         problem: &Problem<'_>,
         termination: &Termination,
@@ -276,12 +275,12 @@ impl StGbrrt {
         let repeats = p.get("exploit_repeats") as u32;
         let t_max = p.get_or_robot_default("rollout_t_max", || default_rollout_duration(problem.model));
         let model = problem.model;
-        let (dt, nx, nu) = (model.dt(), model.nx(), model.nu());
+        let dt = model.dt();
         let world = problem.world();
         let (lo, hi) = (world.min(), world.max());
         let metric = SpaceTimeMetric::new(model, lambda, true);
-        let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), nx);
-        let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, nx);
+        let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), model);
+        let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, model);
         let _ = fwd.add(problem.start(), 0, None, Edge::Root);
         let mut guidance = Guidance {
             heuristic: vec![None],
@@ -294,7 +293,7 @@ impl StGbrrt {
                 .with_horizon(p.get("horizon"));
         let n_roots = p.get("goal_roots") as usize;
         add_goal_roots(problem, &mut rev, window.lower, window.upper, n_roots, rng);
-        for u in 0..rev.len() as u32 {
+        for u in rev.ids_from(0) {
             guidance.reverse_added(problem, &mut fwd, &rev, u);
         }
 
@@ -308,9 +307,9 @@ impl StGbrrt {
                 continue;
             };
             if window.upper > before {
-                let first_new = rev.len() as u32;
+                let first_new = rev.len();
                 add_goal_roots(problem, &mut rev, before, window.upper, n_roots, rng);
-                for u in first_new..rev.len() as u32 {
+                for u in rev.ids_from(first_new) {
                     guidance.reverse_added(problem, &mut fwd, &rev, u);
                 }
             }
@@ -349,10 +348,10 @@ impl StGbrrt {
                 })
             } else {
                 guidance.pop().and_then(|(v, u)| {
-                    let target = rev.nodes[u as usize].parent.unwrap_or(u);
-                    let (tq, ts) = (rev.q(target).to_vec(), rev.nodes[target as usize].step);
+                    let target = rev.parent(u).unwrap_or(u);
+                    let (tq, ts) = (rev.q(target).to_vec(), rev.step(target));
                     // The last step down the reverse tree aims at the goal region, at any time.
-                    let target = match rev.nodes[target as usize].parent {
+                    let target = match rev.parent(target) {
                         None => Target::Goal { q: problem.goal(), step: ts },
                         Some(_) => Target::State { q: &tq, step: ts },
                     };
@@ -369,7 +368,7 @@ impl StGbrrt {
                 guidance.forward_added(problem, &fwd, &mut rev, added.node);
                 continue;
             }
-            let Some(controls) = branch_controls(&fwd, nu, added.node) else { continue };
+            let Some(controls) = fwd.branch_controls(added.node) else { continue };
             let found_at = started.elapsed().as_secs_f64();
             if let Some(sol) = checked_solution(problem.scenario, model, &controls, found_at, &mut stats) {
                 let k = (sol.cost / dt).round() as i64;

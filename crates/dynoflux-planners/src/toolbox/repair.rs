@@ -10,19 +10,19 @@ use dynoflux_ddp::{DistanceField, RepairCost, SolverOptions};
 use dynoflux_dynamics::Dynamics;
 use dynoflux_scenario::{Scenario, Trajectory};
 
-use crate::expand::applied_states;
 use crate::library::MotionLibrary;
 use crate::outcome::{Solution, Stats};
 use crate::termination::Termination;
-use crate::tree::{Edge, SpaceTimeTree};
+use crate::toolbox::expand::applied_states;
+use crate::toolbox::tree::{Edge, NodeId, SpaceTimeTree};
 
 /// The collision world as the DDP's distance field: the signed distance of
 /// the robot's footprint at `(x, t)` to the obstacles, with its gradient.
-pub struct WorldField<'a> {
+struct WorldField<'a> {
     /// Obstacles (bounds are a separate cost term).
-    pub world: &'a World,
+    world: &'a World,
     /// The robot.
-    pub model: &'a dyn Dynamics,
+    model: &'a dyn Dynamics,
 }
 
 impl DistanceField for WorldField<'_> {
@@ -37,11 +37,11 @@ impl DistanceField for WorldField<'_> {
 /// A guess on the time grid: `(K + 1) * nx` states and `K * nu` controls,
 /// state `k` at `k * dt`; it has gaps where the path jumps.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Guess {
+pub(crate) struct Guess {
     /// States, flat.
-    pub states: Vec<f64>,
+    pub(crate) states: Vec<f64>,
     /// Controls, flat.
-    pub controls: Vec<f64>,
+    pub(crate) controls: Vec<f64>,
 }
 
 impl Guess {
@@ -65,18 +65,17 @@ fn edge_motion(
     model: &dyn Dynamics,
     library: &MotionLibrary<'_>,
     tree: &SpaceTimeTree,
-    child: u32,
+    child: NodeId,
     motion_start: &[f64],
 ) -> (Vec<f64>, Vec<f64>, usize) {
-    match &tree.nodes[child as usize].edge {
+    match tree.edge(child) {
         Edge::Primitive { index, offset, jump_steps } => {
             let states = applied_states(model, library, *index, offset);
             let controls = library.set.primitives[*index as usize].controls().to_vec();
             (states, controls, *jump_steps as usize)
         }
-        Edge::Rollout { start, len } => {
-            let nu = model.nu();
-            let controls = tree.controls[*start as usize..*start as usize + *len as usize * nu].to_vec();
+        Edge::Rollout { .. } => {
+            let controls = tree.rollout_controls(child).unwrap_or_default().to_vec();
             (model.rollout(motion_start, &controls), controls, 0)
         }
         Edge::Root => unreachable!("only roots have no parent"),
@@ -85,11 +84,11 @@ fn edge_motion(
 
 /// Appends the forward branch root -> `node` of `tree` to `guess` (the root's
 /// state first if `guess` is empty).
-pub fn push_forward_branch(
+pub(crate) fn push_forward_branch(
     model: &dyn Dynamics,
     library: &MotionLibrary<'_>,
     tree: &SpaceTimeTree,
-    node: u32,
+    node: NodeId,
     guess: &mut Guess,
 ) {
     let nx = model.nx();
@@ -109,11 +108,11 @@ pub fn push_forward_branch(
 
 /// Appends the reverse branch `node` -> its goal root (the states after
 /// `node`) to `guess`.
-pub fn push_reverse_branch(
+pub(crate) fn push_reverse_branch(
     model: &dyn Dynamics,
     library: &MotionLibrary<'_>,
     tree: &SpaceTimeTree,
-    node: u32,
+    node: NodeId,
     guess: &mut Guess,
 ) {
     let nx = model.nx();
@@ -129,17 +128,17 @@ pub fn push_reverse_branch(
 
 /// The guess forward branch `a` -> gap -> reverse branch `b`, where the gap
 /// (`b.step - a.step` steps) is filled by interpolation.
-pub fn assemble(
+pub(crate) fn assemble(
     model: &dyn Dynamics,
     library: &MotionLibrary<'_>,
     forward: &SpaceTimeTree,
-    a: u32,
+    a: NodeId,
     reverse: &SpaceTimeTree,
-    b: u32,
+    b: NodeId,
 ) -> Guess {
     let mut g = Guess::default();
     push_forward_branch(model, library, forward, a, &mut g);
-    let gap = reverse.nodes[b as usize].step - forward.nodes[a as usize].step;
+    let gap = reverse.step(b) - forward.step(a);
     g.push_interpolated(model, forward.q(a), reverse.q(b), gap.max(0) as usize);
     push_reverse_branch(model, library, reverse, b, &mut g);
     g
@@ -149,7 +148,7 @@ pub fn assemble(
 /// rolled out exactly from the start, the trajectory is cut at the first
 /// state within the goal tolerance, and the independent checker must accept
 /// it. `None` if it does not.
-pub fn checked_solution(
+pub(crate) fn checked_solution(
     scenario: &Scenario,
     model: &dyn Dynamics,
     controls: &[f64],
@@ -178,7 +177,7 @@ pub fn checked_solution(
 
 /// Repairs `guess` with the DDP and checks the result. Counts the call, its
 /// iterations and its time in `stats`.
-pub fn repair(
+pub(crate) fn repair(
     scenario: &Scenario,
     model: &dyn Dynamics,
     guess: &Guess,
@@ -201,13 +200,13 @@ pub fn repair(
 
 /// How much work the time-scaling of one solution may do.
 #[derive(Clone, Copy, Debug)]
-pub struct ShortenBudget<'a> {
+pub(crate) struct ShortenBudget<'a> {
     /// DDP iterations per repair.
-    pub ddp_max_iter: usize,
+    pub(crate) ddp_max_iter: usize,
     /// Most repairs (rounds).
-    pub max_rounds: usize,
+    pub(crate) max_rounds: usize,
     /// The run's termination: no round starts after its wall-clock limit.
-    pub termination: &'a Termination,
+    pub(crate) termination: &'a Termination,
 }
 
 /// Time-scaling of a checked solution: resamples its states onto a grid of
@@ -220,7 +219,7 @@ pub struct ShortenBudget<'a> {
 /// This is a cheap stand-in for the free-time trajectory optimisation of
 /// planners.md section 5: the DDP's grid stays fixed within a solve, only
 /// the number of steps changes between solves.
-pub fn shorten(
+pub(crate) fn shorten(
     scenario: &Scenario,
     model: &dyn Dynamics,
     solution: &Solution,

@@ -22,14 +22,14 @@ use dynoflux_collision::World;
 use dynoflux_dynamics::random::unit;
 use rand_chacha::ChaCha8Rng;
 
-use crate::expand::{ExpandContext, Policy, connect, expand};
+use crate::algorithms::st_db_rrt::precheck;
 use crate::outcome::{Outcome, Stats, Status};
 use crate::params::{CONNECT_STEPS, DDP_MAX_ITER, ParamError, ParamSpec, ParamValues};
 use crate::planner::{Planner, Problem};
-use crate::repair::{Guess, push_forward_branch, push_reverse_branch, repair};
-use crate::st_db_rrt::precheck;
 use crate::termination::Termination;
-use crate::tree::{Edge, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
+use crate::toolbox::expand::{ExpandContext, Policy, connect, expand};
+use crate::toolbox::repair::{Guess, push_forward_branch, push_reverse_branch, repair};
+use crate::toolbox::tree::{Edge, NodeId, SpaceTimeMetric, SpaceTimeTree, TreeDirection};
 
 /// The parameters of Naive Db-RRT and their defaults.
 pub const NAIVE_DB_RRT_PARAMS: &[ParamSpec] = &[
@@ -114,8 +114,8 @@ impl Planner for NaiveDbRrt {
             return Outcome::empty(Status::InvalidGoal, stats);
         };
         let metric = SpaceTimeMetric::new(model, 0.0, false);
-        let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), nx);
-        let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, nx);
+        let mut fwd = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), model);
+        let mut rev = SpaceTimeTree::new(TreeDirection::Reverse, metric, model);
         let _ = fwd.add(problem.start(), 0, None, Edge::Root);
         let _ = rev.add(problem.goal(), 0, None, Edge::Root);
         let ctx = ExpandContext {
@@ -130,7 +130,7 @@ impl Planner for NaiveDbRrt {
             best_steps: None,
         };
         let mut outcome = Outcome::empty(Status::NoSolution, Stats::default());
-        let mut tried: HashSet<(u32, u32)> = HashSet::new();
+        let mut tried: HashSet<(NodeId, NodeId)> = HashSet::new();
         let mut iterations = 0u64;
         let mut q = vec![0.0; nx];
         while !termination.should_stop(started, iterations, outcome.solutions.len()) {

@@ -1,0 +1,83 @@
+//! Checks of the algorithms' internals (their trees) on the small scenarios
+//! of the repository's `tests/scenarios`, with iteration limits.
+
+use std::path::PathBuf;
+
+use dynoflux_dynamics::RobotKind;
+use dynoflux_primitives::generator::random::{RandomParams, generate_random_set};
+use dynoflux_scenario::Scenario;
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::SeedableRng;
+
+use super::GrownTrees;
+use super::kist::Kist;
+use super::st_gbrrt::{StGbrrt, default_r_max};
+use crate::outcome::Outcome;
+use crate::planner::Problem;
+use crate::termination::Termination;
+use crate::toolbox::tree::Edge;
+use crate::{MotionLibrary, planner::Planner};
+
+fn scenario(name: &str) -> Scenario {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/scenarios").join(format!("{name}.toml"));
+    Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn library(sc: &Scenario, count: usize) -> MotionLibrary<'_> {
+    let set = generate_random_set(sc.model(), &RandomParams::for_robot(sc.robot()), 17, count).unwrap();
+    MotionLibrary::new(set, sc.model()).unwrap()
+}
+
+/// KIST or ST-GBRRT with its trees.
+fn solve(name: &str, sc: &Scenario, lib: &MotionLibrary<'_>, seed: u64, t: &Termination) -> (Outcome, GrownTrees) {
+    let problem = Problem { scenario: sc, model: sc.model(), library: lib };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (out, trees) = match name {
+        "kist" => Kist::default().solve_with_trees(&problem, t, &mut rng),
+        "st-gbrrt" => StGbrrt::default().solve_with_trees(&problem, t, &mut rng),
+        _ => unreachable!(),
+    };
+    (out, trees.expect("a valid problem is searched"))
+}
+
+#[test]
+fn forward_tree_edges_are_exact_rollouts() {
+    let sc = scenario("revolving_door");
+    let lib = library(&sc, 200);
+    let m = sc.model();
+    let (nx, nu, dt) = (m.nx(), m.nu(), m.dt());
+    for name in ["kist", "st-gbrrt"] {
+        let (out, trees) = solve(name, &sc, &lib, 5, &Termination::iterations(400));
+        let fwd = &trees.forward;
+        assert!(fwd.len() > 30, "{name}: only {} forward nodes", fwd.len());
+        assert_eq!(out.stats.forward_nodes, fwd.len() as u64);
+        for i in fwd.ids_from(1) {
+            assert!(
+                matches!(fwd.edge(i), Edge::Rollout { .. }),
+                "{name}: forward node {i:?} has edge {:?}",
+                fwd.edge(i)
+            );
+            let parent = fwd.parent(i).expect("non-root");
+            let controls = fwd.rollout_controls(i).unwrap();
+            let len = controls.len() / nu;
+            let states = m.rollout(fwd.q(parent), controls);
+            assert_eq!(&states[len * nx..], fwd.q(i), "{name}: node {i:?} does not replay exactly");
+            assert_eq!(fwd.step(i), fwd.step(parent) + len as i64, "{name}: node {i:?} time");
+            assert!(controls.chunks(nu).all(|u| m.control_violation(u) == 0.0));
+            for (k, x) in states.chunks(nx).enumerate() {
+                assert_eq!(m.state_violation(x), 0.0);
+                let t = (fwd.step(parent) + k as i64) as f64 * dt;
+                assert!(sc.world().is_free(m, x, t), "{name}: node {i:?} collides");
+            }
+        }
+        assert!(out.stats.collision_checks > 0);
+        assert!(trees.reverse.len() > 4, "{name}: the reverse tree did not grow");
+    }
+}
+
+#[test]
+fn the_heuristic_radius_defaults_per_robot() {
+    assert_eq!(default_r_max(RobotKind::Unicycle1.model().as_ref()), 0.3);
+    assert_eq!(default_r_max(RobotKind::PlanarRotor.model().as_ref()), 1.0);
+    assert_eq!(StGbrrt::default().params().get("r_max"), 0.0, "0 stands for the robot's default");
+}
