@@ -2,27 +2,27 @@
 //! planners. They exist in every build but the harness only offers them
 //! when asked (`--test-planners` on the command line,
 //! `ResolveOptions::test_planners` in code); their names start with
-//! [`TEST_PREFIX`].
+//! [`TEST_PREFIX`]. Each is a `Strategy` of the planners crate run by its
+//! loop, so it uses only that crate's public API.
 //!
 //! - `test-forward`: waits a random 1 to 3 steps (neutral control), then
 //!   drives with `speed` times the upper bound of the first control
 //!   component (the other components neutral) until the goal is within
-//!   tolerance; checks the trajectory with the scenario checker and, if
-//!   iterations remain, reports a second, cheaper solution without the wait.
-//!   Solves straight-line problems (start heading at the goal).
+//!   tolerance, one step per iteration; offers the trajectory to the
+//!   planning context and, if iterations remain, drives again without the
+//!   wait for a second, cheaper solution. Solves straight-line problems
+//!   (start heading at the goal).
 //! - `test-none`: iterates until the termination condition holds, never
 //!   solves (with a time limit only, it loops until the limit).
 //! - `test-panic`: panics.
 //! - `test-hang`: ignores its termination condition and sleeps forever (the
 //!   harness must kill it).
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use dynoflux_dynamics::random::index;
-use dynoflux_planners::{
-    Outcome, ParamError, ParamSpec, ParamValues, Planner, Problem, Solution, Stats, Status, Termination,
-};
-use dynoflux_scenario::Trajectory;
+use dynoflux_planners::params::ParamSpec;
+use dynoflux_planners::{Flow, Planner, PlanningContext, Refusal, Strategy, StrategyPlanner};
 use rand_chacha::ChaCha8Rng;
 
 /// The common prefix of the test planners' names.
@@ -31,155 +31,123 @@ pub const TEST_PREFIX: &str = "test-";
 /// The test planners' names.
 pub const TEST_PLANNER_NAMES: [&str; 4] = ["test-forward", "test-none", "test-panic", "test-hang"];
 
-/// The parameter every test planner declares (used by `test-forward`).
-static SPECS: [ParamSpec; 1] = [ParamSpec {
-    name: "speed",
-    unit: "1",
-    default: 1.0,
-    min: 0.1,
-    max: 1.0,
-    integer: false,
-    doc: "Fraction of the first control component's upper bound used to drive (test-forward).",
-}];
-
-/// Which behaviour a [`TestPlanner`] has.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Behaviour {
-    Forward,
-    Never,
-    Panic,
-    Hang,
-}
-
-/// One of the built-in test planners (see the module docs).
-#[derive(Clone, Debug)]
-pub struct TestPlanner {
-    name: &'static str,
-    behaviour: Behaviour,
-    params: ParamValues,
+dynoflux_planners::parameters! {
+    /// The parameter every test planner declares (used by `test-forward`).
+    pub struct TestParams {
+        /// Fraction of the first control component's upper bound used to drive (test-forward).
+        speed: f64 = ParamSpec::new("1", 1.0, 0.1, 1.0),
+    }
 }
 
 /// The test planner called `name`, if there is one.
 pub fn make_test_planner(name: &str) -> Option<Box<dyn Planner>> {
-    let (name, behaviour) = match name {
-        "test-forward" => ("test-forward", Behaviour::Forward),
-        "test-none" => ("test-none", Behaviour::Never),
-        "test-panic" => ("test-panic", Behaviour::Panic),
-        "test-hang" => ("test-hang", Behaviour::Hang),
-        _ => return None,
-    };
-    Some(Box::new(TestPlanner { name, behaviour, params: ParamValues::defaults(name, &SPECS) }))
-}
-
-impl Planner for TestPlanner {
-    fn name(&self) -> &'static str {
-        self.name
-    }
-
-    fn params(&self) -> &ParamValues {
-        &self.params
-    }
-
-    fn set_param(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
-        self.params.set(name, value)
-    }
-
-    fn solve(&self, problem: &Problem<'_>, termination: &Termination, rng: &mut ChaCha8Rng) -> Outcome {
-        let started = Instant::now();
-        match self.behaviour {
-            Behaviour::Forward => self.forward(problem, termination, rng, started),
-            Behaviour::Never => {
-                let mut stats = Stats::default();
-                while !termination.should_stop(started, stats.iterations, 0) {
-                    stats.iterations += 1;
-                }
-                Outcome::empty(Status::NoSolution, stats)
-            }
-            Behaviour::Panic => panic!("test-panic: deliberate panic in solve"),
-            Behaviour::Hang => loop {
-                std::thread::sleep(Duration::from_secs(1));
-            },
-        }
+    match name {
+        "test-forward" => Some(Box::new(StrategyPlanner::<Forward>::default())),
+        "test-none" => Some(Box::new(StrategyPlanner::<Never>::default())),
+        "test-panic" => Some(Box::new(StrategyPlanner::<Panic>::default())),
+        "test-hang" => Some(Box::new(StrategyPlanner::<Hang>::default())),
+        _ => None,
     }
 }
 
-impl TestPlanner {
-    fn forward(
-        &self,
-        problem: &Problem<'_>,
-        termination: &Termination,
-        rng: &mut ChaCha8Rng,
-        started: Instant,
-    ) -> Outcome {
-        let model = problem.model;
-        let scenario = problem.scenario;
-        let mut stats = Stats::default();
-        let mut solutions: Vec<Solution> = Vec::new();
-        let mut trace = Vec::new();
-        let first_wait = 1 + index(rng, 3);
-        for wait in [first_wait, 0] {
-            let Some((states, controls)) = self.drive(problem, wait, termination, started, &mut stats, solutions.len())
-            else {
-                break;
-            };
-            let nx = model.nx();
-            let nu = model.nu();
-            let traj = Trajectory::new(
-                scenario.robot(),
-                states.chunks(nx).map(<[f64]>::to_vec).collect(),
-                controls.chunks(nu).map(<[f64]>::to_vec).collect(),
-            );
-            if !dynoflux_scenario::check(scenario, &traj).is_valid() {
-                stats.checker_rejections += 1;
-                break;
-            }
-            let found_at = started.elapsed().as_secs_f64();
-            let cost = traj.cost;
-            if solutions.last().is_some_and(|s| s.cost <= cost) {
-                break;
-            }
-            trace.push((found_at, cost));
-            solutions.push(Solution { states, controls, dt: model.dt(), cost, found_at });
-        }
-        stats.forward_nodes = stats.iterations;
-        stats.search_time = started.elapsed().as_secs_f64();
-        let status = if solutions.is_empty() { Status::NoSolution } else { Status::Solved };
-        Outcome { status, solutions, trace, stats }
+/// `test-forward`: one drive step per iteration (see the module docs).
+struct Forward {
+    speed: f64,
+    /// Neutral steps left before driving.
+    wait: usize,
+    /// The current state.
+    x: Vec<f64>,
+    /// The controls of the current drive.
+    controls: Vec<f64>,
+    /// Steps taken over all drives (the "nodes" of this planner).
+    steps: usize,
+}
+
+impl Strategy for Forward {
+    const NAME: &'static str = "test-forward";
+    type Params = TestParams;
+
+    fn init(params: &TestParams, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) -> Result<Self, Refusal> {
+        let wait = 1 + index(rng, 3);
+        Ok(Forward { speed: params.speed, wait, x: ctx.start().to_vec(), controls: Vec::new(), steps: 0 })
     }
 
-    /// Rolls `wait` neutral steps, then drives forward until the goal is
-    /// reached; one iteration per step. `None` if the limits end it first.
-    fn drive(
-        &self,
-        problem: &Problem<'_>,
-        wait: usize,
-        termination: &Termination,
-        started: Instant,
-        stats: &mut Stats,
-        found: usize,
-    ) -> Option<(Vec<f64>, Vec<f64>)> {
-        let model = problem.model;
-        let scenario = problem.scenario;
+    fn search(&mut self, ctx: &mut PlanningContext<'_>, _rng: &mut ChaCha8Rng) -> Flow {
+        let model = ctx.model();
         let mut drive = model.neutral_control().to_vec();
-        drive[0] = self.params.get("speed") * model.control_upper()[0];
-        let mut x = scenario.start().to_vec();
-        let mut states = x.clone();
-        let mut controls = Vec::new();
+        drive[0] = self.speed * model.control_upper()[0];
+        let u: &[f64] = if self.wait > 0 { model.neutral_control() } else { &drive };
+        self.wait = self.wait.saturating_sub(1);
         let mut next = vec![0.0; model.nx()];
-        let mut k = 0;
-        while model.distance(&x, scenario.goal()) > scenario.goal_tolerance() {
-            if termination.should_stop(started, stats.iterations, found) {
-                return None;
-            }
-            stats.iterations += 1;
-            let u: &[f64] = if k < wait { model.neutral_control() } else { &drive };
-            model.step(&x, u, &mut next);
-            stats.collision_checks += 1;
-            x.copy_from_slice(&next);
-            states.extend_from_slice(&x);
-            controls.extend_from_slice(u);
-            k += 1;
+        model.step(&self.x, u, &mut next);
+        ctx.stats_mut().collision_checks += 1;
+        self.x = next;
+        self.controls.extend_from_slice(u);
+        self.steps += 1;
+        if model.distance(&self.x, ctx.goal()) > ctx.goal_tolerance() {
+            return Flow::Continue;
         }
-        Some((states, controls))
+        // At the goal: offer the drive; a second drive without the wait is cheaper.
+        let first = ctx.solutions().is_empty();
+        if ctx.accept(&self.controls).is_none() || !first {
+            return Flow::Done;
+        }
+        self.x = ctx.start().to_vec();
+        self.controls.clear();
+        Flow::Continue
+    }
+
+    fn tree_sizes(&self) -> (usize, usize) {
+        (self.steps, 0)
+    }
+}
+
+/// `test-none`: iterates and never solves.
+struct Never;
+
+impl Strategy for Never {
+    const NAME: &'static str = "test-none";
+    type Params = TestParams;
+
+    fn init(_: &TestParams, _: &mut PlanningContext<'_>, _: &mut ChaCha8Rng) -> Result<Self, Refusal> {
+        Ok(Never)
+    }
+
+    fn search(&mut self, _: &mut PlanningContext<'_>, _: &mut ChaCha8Rng) -> Flow {
+        Flow::Continue
+    }
+}
+
+/// `test-panic`: panics when it starts.
+struct Panic;
+
+impl Strategy for Panic {
+    const NAME: &'static str = "test-panic";
+    type Params = TestParams;
+
+    fn init(_: &TestParams, _: &mut PlanningContext<'_>, _: &mut ChaCha8Rng) -> Result<Self, Refusal> {
+        panic!("test-panic: deliberate panic in solve")
+    }
+
+    fn search(&mut self, _: &mut PlanningContext<'_>, _: &mut ChaCha8Rng) -> Flow {
+        Flow::Done
+    }
+}
+
+/// `test-hang`: sleeps forever when it starts.
+struct Hang;
+
+impl Strategy for Hang {
+    const NAME: &'static str = "test-hang";
+    type Params = TestParams;
+
+    fn init(_: &TestParams, _: &mut PlanningContext<'_>, _: &mut ChaCha8Rng) -> Result<Self, Refusal> {
+        loop {
+            std::thread::sleep(Duration::from_secs(1));
+        }
+    }
+
+    fn search(&mut self, _: &mut PlanningContext<'_>, _: &mut ChaCha8Rng) -> Flow {
+        Flow::Done
     }
 }

@@ -21,7 +21,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use dynoflux_planners::{MotionLibrary, Problem, Solution, Status, Termination};
+use dynoflux_planners::{CheckedSolution, MotionLibrary, Problem, Status, Termination};
 use dynoflux_scenario::{Provenance, Scenario, Trajectory};
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
@@ -145,14 +145,14 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
     let outcome = planner.solve(&problem, &termination, &mut rng);
     let wall_time = since(solve_started);
 
-    let stats = RunStats::from(&outcome.stats);
+    let stats = RunStats::from(outcome.stats());
     // With `stop_at_first_solution`, the run ends at its first solution:
     // anything a planner reports after it does not count either.
     let keep = if plan.stop_at_first_solution { 1 } else { usize::MAX };
-    let within: Vec<&Solution> =
-        outcome.solutions.iter().filter(|s| s.found_at <= plan.time_limit).take(keep).collect();
+    let within: Vec<&CheckedSolution> =
+        outcome.solutions().iter().filter(|s| s.found_at() <= plan.time_limit).take(keep).collect();
     let trace: Vec<(f64, f64)> =
-        outcome.trace.iter().copied().filter(|&(t, _)| t <= plan.time_limit).take(keep).collect();
+        outcome.trace().iter().copied().filter(|&(t, _)| t <= plan.time_limit).take(keep).collect();
     let base = RunResult {
         outcome: RunOutcome::NoSolution,
         error: None,
@@ -165,7 +165,7 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
         setup_time,
         trajectory: None,
     };
-    let unsolved = match outcome.status {
+    let unsolved = match outcome.status() {
         Status::InvalidStart => Some(RunOutcome::InvalidStart),
         Status::InvalidGoal => Some(RunOutcome::InvalidGoal),
         Status::NoSolution => Some(RunOutcome::NoSolution),
@@ -178,21 +178,21 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
     // The planners report solutions cheapest last; take the cheapest anyway,
     // so that a record's best cost never exceeds its first.
     let first = within[0];
-    let best = within.iter().copied().fold(first, |b, s| if s.cost < b.cost { s } else { b });
-    let to_trajectory = |s: &Solution| trajectory_of(&scenario, s, plan);
+    let best = within.iter().copied().fold(first, |b, s| if s.cost() < b.cost() { s } else { b });
+    let to_trajectory = |s: &CheckedSolution| trajectory_of(&scenario, s, plan);
     for (which, s) in [("first", first), ("best", best)] {
         let report = dynoflux_scenario::check(&scenario, &to_trajectory(s));
         if !report.is_valid() {
             let msg = format!(
                 "the planner's {which} solution (cost {}) fails the checker: {}",
-                s.cost,
+                s.cost(),
                 report.failures().join(", ")
             );
             return RunResult { error: Some(msg), outcome: RunOutcome::Error, ..base };
         }
     }
-    if !(first.cost > 0.0 && best.cost > 0.0) {
-        let msg = format!("the planner reported a zero-length solution (cost {})", best.cost);
+    if !(first.cost() > 0.0 && best.cost() > 0.0) {
+        let msg = format!("the planner reported a zero-length solution (cost {})", best.cost());
         return RunResult { error: Some(msg), outcome: RunOutcome::Error, ..base };
     }
     let file = request.out_dir.join(&plan.trajectory);
@@ -205,24 +205,24 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
     }
     RunResult {
         outcome: RunOutcome::Solved,
-        t_first: Some(first.found_at),
-        cost_first: Some(first.cost),
-        cost_best: Some(best.cost),
+        t_first: Some(first.found_at()),
+        cost_first: Some(first.cost()),
+        cost_best: Some(best.cost()),
         trace,
         trajectory: Some(plan.trajectory.clone()),
         ..base
     }
 }
 
-fn trajectory_of(scenario: &Scenario, s: &Solution, plan: &RunPlan) -> Trajectory {
+fn trajectory_of(scenario: &Scenario, s: &CheckedSolution, plan: &RunPlan) -> Trajectory {
     let model = scenario.model();
     let mut t = Trajectory::new(
         scenario.robot(),
-        s.states.chunks(model.nx()).map(<[f64]>::to_vec).collect(),
-        s.controls.chunks(model.nu()).map(<[f64]>::to_vec).collect(),
+        s.states().chunks(model.nx()).map(<[f64]>::to_vec).collect(),
+        s.controls().chunks(model.nu()).map(<[f64]>::to_vec).collect(),
     );
-    t.dt = s.dt;
-    t.cost = s.cost;
+    t.dt = s.dt();
+    t.cost = s.cost();
     let params: Vec<String> = plan.params.iter().map(|(n, v)| format!("{n}={v}")).collect();
     t.provenance = Provenance {
         planner: plan.config.clone(),
@@ -235,7 +235,7 @@ fn trajectory_of(scenario: &Scenario, s: &Solution, plan: &RunPlan) -> Trajector
             plan.run_id,
             plan.primitives,
             plan.primitive_count,
-            s.found_at,
+            s.found_at(),
             params.join(" ")
         ),
     };

@@ -90,15 +90,15 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<bool> {
     println!("planner:    {} [{}]", planner.name(), planner.params());
     println!("primitives: {} ({} used)", path.display(), library.set.len());
     println!("seed:       {}", args.seed);
-    println!("status:     {:?}", outcome.status);
+    println!("status:     {:?}", outcome.status());
     match (outcome.time_to_first(), outcome.first_cost(), outcome.best_cost()) {
         (Some(t1), Some(c1), Some(c)) => {
             println!("t_1:        {t1:.3} s (first cost {c1:.2} s)");
-            println!("cost:       {c:.2} s ({} solutions)", outcome.solutions.len());
+            println!("cost:       {c:.2} s ({} solutions)", outcome.solutions().len());
         }
         _ => println!("t_1:        -"),
     }
-    let s = &outcome.stats;
+    let s = outcome.stats();
     println!(
         "stats:      iterations {} | nodes {} fwd / {} rev | collision checks {} | primitive applications {} | rollouts {} | DDP {} calls, {} iterations | checker rejections {} | search {:.3} s, optimization {:.3} s",
         s.iterations,
@@ -123,7 +123,7 @@ pub(crate) fn run(args: &Args) -> anyhow::Result<bool> {
         traj.save(out)?;
         println!("trajectory: {}", out.display());
     }
-    Ok(outcome.status == Status::Solved)
+    Ok(outcome.status() == Status::Solved)
 }
 
 fn display_path(p: &Path) -> String {

@@ -17,21 +17,25 @@
 //! All randomness comes from the `ChaCha8Rng` passed to `solve`.
 
 mod algorithms;
+mod context;
 mod library;
-mod outcome;
-mod params;
+pub mod params;
 mod planner;
 mod registry;
+mod stats;
+mod strategy;
 mod termination;
 mod toolbox;
 
-pub use algorithms::kist::Kist;
-pub use algorithms::naive_db_rrt::NaiveDbRrt;
-pub use algorithms::st_db_rrt::StDbRrt;
-pub use algorithms::st_gbrrt::StGbrrt;
+pub use algorithms::kist::{Kist, KistParams};
+pub use algorithms::naive_db_rrt::{NaiveDbRrt, NaiveDbRrtParams};
+pub use algorithms::st_db_rrt::{StDbRrt, StDbRrtParams};
+pub use algorithms::st_gbrrt::{StGbrrt, StGbrrtParams};
+pub use context::{CheckedSolution, Outcome, PlanningContext, Refusal, Status};
 pub use library::MotionLibrary;
-pub use outcome::{Outcome, Solution, Stats, Status};
-pub use params::{ParamError, ParamSpec, ParamValues};
+pub use params::{ParamError, ParamSpec, ParamValues, Parameters};
 pub use planner::{Planner, Problem};
 pub use registry::{UnknownPlanner, make_planner, planner_names};
+pub use stats::Stats;
+pub use strategy::{Flow, Strategy, StrategyPlanner};
 pub use termination::Termination;

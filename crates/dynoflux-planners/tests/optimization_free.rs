@@ -4,7 +4,9 @@
 
 use std::path::PathBuf;
 
-use dynoflux_planners::{Kist, MotionLibrary, Outcome, Planner, Problem, Status, Termination, planner_names};
+use dynoflux_planners::{
+    Kist, MotionLibrary, Outcome, Planner, Problem, Status, StrategyPlanner, Termination, planner_names,
+};
 use dynoflux_primitives::generator::random::{RandomParams, generate_random_set};
 use dynoflux_scenario::{Scenario, Trajectory, check};
 use rand_chacha::ChaCha8Rng;
@@ -43,20 +45,20 @@ fn first_solution(
 /// the planner's own check never refused a branch (feasible by construction).
 fn assert_checked(sc: &Scenario, out: &Outcome) {
     let m = sc.model();
-    assert_eq!(out.stats.checker_rejections, 0, "a feasible branch was refused by the checker");
-    assert_eq!(out.stats.ddp_calls, 0);
-    for s in &out.solutions {
+    assert_eq!(out.stats().checker_rejections, 0, "a feasible branch was refused by the checker");
+    assert_eq!(out.stats().ddp_calls, 0);
+    for s in out.solutions() {
         let traj = Trajectory::new(
             sc.robot(),
-            s.states.chunks(m.nx()).map(<[f64]>::to_vec).collect(),
-            s.controls.chunks(m.nu()).map(<[f64]>::to_vec).collect(),
+            s.states().chunks(m.nx()).map(<[f64]>::to_vec).collect(),
+            s.controls().chunks(m.nu()).map(<[f64]>::to_vec).collect(),
         );
         let report = check(sc, &traj);
         assert!(report.is_valid(), "a reported solution fails the checker:\n{report}");
-        assert!((s.cost - traj.duration()).abs() < 1e-9);
+        assert!((s.cost() - traj.duration()).abs() < 1e-9);
     }
-    for w in out.solutions.windows(2) {
-        assert!(w[1].cost < w[0].cost, "solutions must improve");
+    for w in out.solutions().windows(2) {
+        assert!(w[1].cost() < w[0].cost(), "solutions must improve");
     }
 }
 
@@ -66,11 +68,11 @@ fn the_registry_lists_the_paper_order() {
     for name in ["st-gbrrt", "kist"] {
         let p = dynoflux_planners::make_planner(name).unwrap();
         assert_eq!(p.name(), name);
-        assert_eq!(p.params().get("delta"), 0.3);
+        assert_eq!(p.params().get("delta"), Some(0.3));
     }
-    assert_eq!(dynoflux_planners::make_planner("kist").unwrap().params().get("queue_size"), 500.0);
+    assert_eq!(dynoflux_planners::make_planner("kist").unwrap().params().get("queue_size"), Some(500.0));
     // r_max = 0 means the robot's default: the paper's 0.3, or 1.0 for the rotor.
-    assert_eq!(dynoflux_planners::make_planner("st-gbrrt").unwrap().params().get("r_max"), 0.0);
+    assert_eq!(dynoflux_planners::make_planner("st-gbrrt").unwrap().params().get("r_max"), Some(0.0));
 }
 
 #[test]
@@ -79,7 +81,7 @@ fn both_planners_make_random_action_rollouts() {
     let lib = library(&sc, 200);
     for name in ["kist", "st-gbrrt"] {
         let out = solve(name, &sc, &lib, 6, &Termination::iterations(300));
-        assert!(out.stats.rollouts > 0, "{name} made no random action rollout");
+        assert!(out.stats().rollouts > 0, "{name} made no random action rollout");
     }
 }
 
@@ -91,7 +93,7 @@ fn solves_every_seed(name: &str, scenario_name: &str, iterations: u64) {
     for seed in 0..10 {
         let out = first_solution(planner.as_ref(), &sc, &lib, seed, iterations);
         assert_checked(&sc, &out);
-        if out.status != Status::Solved {
+        if out.status() != Status::Solved {
             failed.push(seed);
         }
     }
@@ -122,7 +124,7 @@ fn st_gbrrt_solves_the_revolving_door_with_every_seed() {
 fn kist_waits_in_the_wait_room_on_most_seeds() {
     let sc = scenario("wait_room");
     let lib = library(&sc, 300);
-    let mut planner = Kist::default();
+    let mut planner = StrategyPlanner::<Kist>::default();
     // Smaller batches than the paper's b = 1200 let the time window reach the
     // gate's opening at 90 s within the test's iteration budget.
     planner.set_param("batch", 300.0).unwrap();
@@ -131,7 +133,7 @@ fn kist_waits_in_the_wait_room_on_most_seeds() {
         let out = first_solution(&planner, &sc, &lib, seed, 6000);
         assert_checked(&sc, &out);
         if let Some(best) = out.best() {
-            assert!(best.cost > 90.0, "the gate is closed until t = 90 s");
+            assert!(best.cost() > 90.0, "the gate is closed until t = 90 s");
             solved += 1;
         }
     }
@@ -146,14 +148,14 @@ fn same_seed_same_outcome() {
         let t = Termination::iterations(600);
         let a = solve(name, &sc, &lib, 3, &t);
         let b = solve(name, &sc, &lib, 3, &t);
-        assert_eq!(a.status, b.status, "{name}");
-        assert_eq!(a.stats.iterations, b.stats.iterations, "{name}");
-        assert_eq!(a.stats.forward_nodes, b.stats.forward_nodes, "{name}");
-        assert_eq!(a.stats.reverse_nodes, b.stats.reverse_nodes, "{name}");
-        assert_eq!(a.stats.collision_checks, b.stats.collision_checks, "{name}");
-        assert_eq!(a.stats.rollouts, b.stats.rollouts, "{name}");
-        let sa: Vec<_> = a.solutions.iter().map(|s| (&s.states, &s.controls, s.cost)).collect();
-        let sb: Vec<_> = b.solutions.iter().map(|s| (&s.states, &s.controls, s.cost)).collect();
+        assert_eq!(a.status(), b.status(), "{name}");
+        assert_eq!(a.stats().iterations, b.stats().iterations, "{name}");
+        assert_eq!(a.stats().forward_nodes, b.stats().forward_nodes, "{name}");
+        assert_eq!(a.stats().reverse_nodes, b.stats().reverse_nodes, "{name}");
+        assert_eq!(a.stats().collision_checks, b.stats().collision_checks, "{name}");
+        assert_eq!(a.stats().rollouts, b.stats().rollouts, "{name}");
+        let sa: Vec<_> = a.solutions().iter().map(|s| (s.states(), s.controls(), s.cost())).collect();
+        let sb: Vec<_> = b.solutions().iter().map(|s| (s.states(), s.controls(), s.cost())).collect();
         assert_eq!(sa, sb, "{name}");
     }
 }
@@ -198,10 +200,10 @@ fn measure(planner: &dyn Planner, label: &str, sc: &Scenario, lib: &MotionLibrar
         if name == "kist" || name == "st-gbrrt" {
             assert_checked(sc, &out);
         }
-        let s = &out.stats;
+        let s = out.stats();
         println!(
             "  {name} {label} seed {seed}: {:?} it {} fwd {} rev {} checks {} rollouts {} t {:.2} s cost {:?}",
-            out.status,
+            out.status(),
             s.iterations,
             s.forward_nodes,
             s.reverse_nodes,
@@ -305,7 +307,7 @@ fn st_gbrrt_solves_the_rotor_empty_world_on_most_seeds() {
     for seed in 0..5 {
         let out = first_solution(planner.as_ref(), &sc, &lib, seed, 4000);
         assert_checked(&sc, &out);
-        solved += usize::from(out.status == Status::Solved);
+        solved += usize::from(out.status() == Status::Solved);
     }
     assert!(solved >= 4, "ST-GBRRT solved the rotor's empty world with only {solved} of 5 seeds");
 }

@@ -33,11 +33,11 @@ struct Pin {
 
 /// The only place that reads the outcome.
 fn pin(out: &Outcome) -> Pin {
-    let s = &out.stats;
+    let s = out.stats();
     Pin {
-        status: out.status,
-        costs: out.solutions.iter().map(|s| s.cost).collect(),
-        state_sums: out.solutions.iter().map(|s| s.states.iter().sum()).collect(),
+        status: out.status(),
+        costs: out.solutions().iter().map(|s| s.cost()).collect(),
+        state_sums: out.solutions().iter().map(|s| s.states().iter().sum()).collect(),
         counters: [
             s.iterations,
             s.forward_nodes,

@@ -40,14 +40,14 @@ fn brisk_library(sc: &Scenario, count: usize) -> MotionLibrary<'_> {
 /// Every reported solution passes the checker again from the outside.
 fn assert_checked(sc: &Scenario, out: &Outcome) {
     let m = sc.model();
-    for s in &out.solutions {
+    for s in out.solutions() {
         let traj = Trajectory::new(
             sc.robot(),
-            s.states.chunks(m.nx()).map(<[f64]>::to_vec).collect(),
-            s.controls.chunks(m.nu()).map(<[f64]>::to_vec).collect(),
+            s.states().chunks(m.nx()).map(<[f64]>::to_vec).collect(),
+            s.controls().chunks(m.nu()).map(<[f64]>::to_vec).collect(),
         );
         assert!(check(sc, &traj).is_valid(), "a reported solution fails the checker");
-        assert!((s.cost - traj.duration()).abs() < 1e-9);
+        assert!((s.cost() - traj.duration()).abs() < 1e-9);
     }
 }
 
@@ -62,7 +62,7 @@ fn st_db_rrt_solves_the_empty_world() {
         // t_lb, is too tight for this library on some seeds.
         let out = run(planner.as_ref(), &sc, &lib, seed, 15000);
         assert_checked(&sc, &out);
-        solved += (out.status == Status::Solved) as usize;
+        solved += (out.status() == Status::Solved) as usize;
     }
     assert_eq!(solved, 5);
 }
@@ -83,9 +83,9 @@ fn wait_room_successes(name: &str) -> usize {
         let out = run(planner.as_ref(), &sc, &lib, seed, 6000);
         assert_checked(&sc, &out);
         if let Some(best) = out.best() {
-            assert!(best.cost > 90.0, "{name}: the gate is closed until t = 90 s, cost {}", best.cost);
+            assert!(best.cost() > 90.0, "{name}: the gate is closed until t = 90 s, cost {}", best.cost());
         }
-        solved += (out.status == Status::Solved) as usize;
+        solved += (out.status() == Status::Solved) as usize;
     }
     solved
 }
@@ -112,13 +112,13 @@ fn same_seed_same_outcome() {
         let planner = make_planner(name).unwrap();
         let a = run(planner.as_ref(), &sc, &lib, 3, 400);
         let b = run(planner.as_ref(), &sc, &lib, 3, 400);
-        assert_eq!(a.status, b.status, "{name}");
-        assert_eq!(a.stats.iterations, b.stats.iterations, "{name}");
-        assert_eq!(a.stats.forward_nodes, b.stats.forward_nodes, "{name}");
-        assert_eq!(a.stats.reverse_nodes, b.stats.reverse_nodes, "{name}");
-        assert_eq!(a.stats.collision_checks, b.stats.collision_checks, "{name}");
-        let sa: Vec<_> = a.solutions.iter().map(|s| (&s.states, &s.controls, s.cost)).collect();
-        let sb: Vec<_> = b.solutions.iter().map(|s| (&s.states, &s.controls, s.cost)).collect();
+        assert_eq!(a.status(), b.status(), "{name}");
+        assert_eq!(a.stats().iterations, b.stats().iterations, "{name}");
+        assert_eq!(a.stats().forward_nodes, b.stats().forward_nodes, "{name}");
+        assert_eq!(a.stats().reverse_nodes, b.stats().reverse_nodes, "{name}");
+        assert_eq!(a.stats().collision_checks, b.stats().collision_checks, "{name}");
+        let sa: Vec<_> = a.solutions().iter().map(|s| (s.states(), s.controls(), s.cost())).collect();
+        let sb: Vec<_> = b.solutions().iter().map(|s| (s.states(), s.controls(), s.cost())).collect();
         assert_eq!(sa, sb, "{name}");
     }
 }
@@ -132,13 +132,13 @@ fn anytime_solutions_get_cheaper_and_all_pass_the_checker() {
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     // More than one batch (b = 12 000), as in `st_db_rrt_solves_the_empty_world`.
     let out = planner.solve(&problem, &Termination::iterations(15000), &mut rng);
-    assert_eq!(out.status, Status::Solved);
+    assert_eq!(out.status(), Status::Solved);
     assert_checked(&sc, &out);
-    assert!(out.solutions.len() >= 2, "time-scaling should improve the first solution");
-    for w in out.solutions.windows(2) {
-        assert!(w[1].cost < w[0].cost, "costs must decrease: {} then {}", w[0].cost, w[1].cost);
+    assert!(out.solutions().len() >= 2, "time-scaling should improve the first solution");
+    for w in out.solutions().windows(2) {
+        assert!(w[1].cost() < w[0].cost(), "costs must decrease: {} then {}", w[0].cost(), w[1].cost());
     }
-    assert_eq!(out.trace.len(), out.solutions.len());
+    assert_eq!(out.trace().len(), out.solutions().len());
     // No solution beats the lower-bound time to the edge of the goal region
     // (tolerance 0.3 in d_Q is at most 0.6 s of driving at 0.5 m/s).
     assert!(out.best_cost().unwrap() >= sc.model().lower_bound_time(sc.start(), sc.goal()) - 0.6);
@@ -158,18 +158,18 @@ fn the_space_time_planners_search_no_later_than_their_horizon() {
         let mut solved_with_default = 0;
         for seed in 0..3 {
             let out = run(planner.as_ref(), &sc, &lib, seed, 6000);
-            solved_with_default += usize::from(out.status == Status::Solved);
+            solved_with_default += usize::from(out.status() == Status::Solved);
         }
         assert!(solved_with_default > 0, "{name}: no seed solved with the default horizon");
         planner.set_param("horizon", 60.0).unwrap();
         for seed in 0..3 {
             let out = run(planner.as_ref(), &sc, &lib, seed, 6000);
             assert_eq!(
-                out.status,
+                out.status(),
                 Status::NoSolution,
                 "{name}, seed {seed}: a solution arrived before the gate opened?"
             );
-            assert_eq!(out.stats.iterations, 6000);
+            assert_eq!(out.stats().iterations, 6000);
         }
     }
 }

@@ -9,14 +9,14 @@ use dynoflux_scenario::Scenario;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
-use super::GrownTrees;
 use super::kist::Kist;
 use super::st_gbrrt::{StGbrrt, default_r_max};
-use crate::outcome::Outcome;
-use crate::planner::Problem;
+use crate::context::Outcome;
+use crate::library::MotionLibrary;
+use crate::planner::{Planner, Problem};
+use crate::strategy::StrategyPlanner;
 use crate::termination::Termination;
-use crate::toolbox::tree::Edge;
-use crate::{MotionLibrary, planner::Planner};
+use crate::toolbox::tree::{Edge, TreePair};
 
 fn scenario(name: &str) -> Scenario {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/scenarios").join(format!("{name}.toml"));
@@ -29,15 +29,23 @@ fn library(sc: &Scenario, count: usize) -> MotionLibrary<'_> {
 }
 
 /// KIST or ST-GBRRT with its trees.
-fn solve(name: &str, sc: &Scenario, lib: &MotionLibrary<'_>, seed: u64, t: &Termination) -> (Outcome, GrownTrees) {
+fn solve(name: &str, sc: &Scenario, lib: &MotionLibrary<'_>, seed: u64, t: &Termination) -> (Outcome, TreePair) {
     let problem = Problem { scenario: sc, model: sc.model(), library: lib };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (out, trees) = match name {
-        "kist" => Kist::default().solve_with_trees(&problem, t, &mut rng),
-        "st-gbrrt" => StGbrrt::default().solve_with_trees(&problem, t, &mut rng),
+    let searched = "a valid problem is searched";
+    match name {
+        "kist" => {
+            let (out, kist) = StrategyPlanner::<Kist>::default().run(&problem, t, &mut rng);
+            let kist = kist.expect(searched);
+            (out, kist.trees)
+        }
+        "st-gbrrt" => {
+            let (out, gbrrt) = StrategyPlanner::<StGbrrt>::default().run(&problem, t, &mut rng);
+            let gbrrt = gbrrt.expect(searched);
+            (out, gbrrt.trees)
+        }
         _ => unreachable!(),
-    };
-    (out, trees.expect("a valid problem is searched"))
+    }
 }
 
 #[test]
@@ -50,7 +58,7 @@ fn forward_tree_edges_are_exact_rollouts() {
         let (out, trees) = solve(name, &sc, &lib, 5, &Termination::iterations(400));
         let fwd = &trees.forward;
         assert!(fwd.len() > 30, "{name}: only {} forward nodes", fwd.len());
-        assert_eq!(out.stats.forward_nodes, fwd.len() as u64);
+        assert_eq!(out.stats().forward_nodes, fwd.len() as u64);
         for i in fwd.ids_from(1) {
             assert!(
                 matches!(fwd.edge(i), Edge::Rollout { .. }),
@@ -70,7 +78,7 @@ fn forward_tree_edges_are_exact_rollouts() {
                 assert!(sc.world().is_free(m, x, t), "{name}: node {i:?} collides");
             }
         }
-        assert!(out.stats.collision_checks > 0);
+        assert!(out.stats().collision_checks > 0);
         assert!(trees.reverse.len() > 4, "{name}: the reverse tree did not grow");
     }
 }
@@ -79,5 +87,6 @@ fn forward_tree_edges_are_exact_rollouts() {
 fn the_heuristic_radius_defaults_per_robot() {
     assert_eq!(default_r_max(RobotKind::Unicycle1.model().as_ref()), 0.3);
     assert_eq!(default_r_max(RobotKind::PlanarRotor.model().as_ref()), 1.0);
-    assert_eq!(StGbrrt::default().params().get("r_max"), 0.0, "0 stands for the robot's default");
+    let planner = StrategyPlanner::<StGbrrt>::default();
+    assert_eq!(planner.params().get("r_max"), Some(0.0), "0 stands for the robot's default");
 }

@@ -6,11 +6,14 @@
 //!   batch by batch (ST-RRT*'s progressive goal-region expansion);
 //! - `expand`: Expand and Connect with delta-discontinuity-bounded
 //!   primitives (RAND, BEST);
+//! - `bidirectional`: the Db-RRT round over a start and a goal tree (Expand
+//!   one, Connect the other, report where they meet);
 //! - `rollout`: feasible forward growth (PROP, random action rollouts) and
 //!   the piece check that makes a rollout an exact tree edge;
 //! - `repair`: from two tree branches to a DDP-repaired trajectory, and
 //!   time-scaling of a solution.
 
+pub(crate) mod bidirectional;
 pub(crate) mod expand;
 pub(crate) mod repair;
 pub(crate) mod rollout;

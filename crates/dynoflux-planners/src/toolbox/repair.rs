@@ -8,13 +8,11 @@ use std::time::Instant;
 use dynoflux_collision::World;
 use dynoflux_ddp::{DistanceField, RepairCost, SolverOptions};
 use dynoflux_dynamics::Dynamics;
-use dynoflux_scenario::{Scenario, Trajectory};
 
+use crate::context::{CheckedSolution, PlanningContext};
 use crate::library::MotionLibrary;
-use crate::outcome::{Solution, Stats};
-use crate::termination::Termination;
 use crate::toolbox::expand::applied_states;
-use crate::toolbox::tree::{Edge, NodeId, SpaceTimeTree};
+use crate::toolbox::tree::{Edge, NodeId, SpaceTimeTree, TreeDirection};
 
 /// The collision world as the DDP's distance field: the signed distance of
 /// the robot's footprint at `(x, t)` to the obstacles, with its gradient.
@@ -82,9 +80,12 @@ fn edge_motion(
     }
 }
 
-/// Appends the forward branch root -> `node` of `tree` to `guess` (the root's
-/// state first if `guess` is empty).
-pub(crate) fn push_forward_branch(
+/// Appends the branch of `node` to `guess`, in forward time: for a forward
+/// tree root -> `node` (the root's state first if `guess` is empty), for a
+/// reverse tree the states after `node` down to its goal root. A primitive
+/// edge's jump is interpolated between the parent and the motion: before
+/// the motion in a forward tree, after it in a reverse tree.
+pub(crate) fn push_branch(
     model: &dyn Dynamics,
     library: &MotionLibrary<'_>,
     tree: &SpaceTimeTree,
@@ -92,37 +93,24 @@ pub(crate) fn push_forward_branch(
     guess: &mut Guess,
 ) {
     let nx = model.nx();
+    let forward = tree.direction() == TreeDirection::Forward;
     let mut ids = tree.branch(node);
-    ids.reverse();
-    if guess.states.is_empty() {
-        guess.states.extend_from_slice(tree.q(ids[0]));
+    if forward {
+        ids.reverse();
+        if guess.states.is_empty() {
+            guess.states.extend_from_slice(tree.q(ids[0]));
+        }
     }
     for w in ids.windows(2) {
-        let (p, c) = (w[0], w[1]);
-        let (states, controls, jump) = edge_motion(model, library, tree, c, tree.q(p));
-        guess.push_interpolated(model, tree.q(p), &states[..nx], jump);
+        let (earlier, later) = (w[0], w[1]);
+        // The edge belongs to the child; a rollout starts at the earlier node.
+        let child = if forward { later } else { earlier };
+        let (states, controls, jump) = edge_motion(model, library, tree, child, tree.q(earlier));
+        let (jump_before, jump_after) = if forward { (jump, 0) } else { (0, jump) };
+        guess.push_interpolated(model, tree.q(earlier), &states[..nx], jump_before);
         guess.states.extend_from_slice(&states[nx..]);
         guess.controls.extend_from_slice(&controls);
-    }
-}
-
-/// Appends the reverse branch `node` -> its goal root (the states after
-/// `node`) to `guess`.
-pub(crate) fn push_reverse_branch(
-    model: &dyn Dynamics,
-    library: &MotionLibrary<'_>,
-    tree: &SpaceTimeTree,
-    node: NodeId,
-    guess: &mut Guess,
-) {
-    let nx = model.nx();
-    let ids = tree.branch(node);
-    for w in ids.windows(2) {
-        let (c, p) = (w[0], w[1]);
-        let (states, controls, jump) = edge_motion(model, library, tree, c, tree.q(c));
-        guess.states.extend_from_slice(&states[nx..]);
-        guess.controls.extend_from_slice(&controls);
-        guess.push_interpolated(model, &states[states.len() - nx..], tree.q(p), jump);
+        guess.push_interpolated(model, &states[states.len() - nx..], tree.q(later), jump_after);
     }
 }
 
@@ -137,128 +125,74 @@ pub(crate) fn assemble(
     b: NodeId,
 ) -> Guess {
     let mut g = Guess::default();
-    push_forward_branch(model, library, forward, a, &mut g);
+    push_branch(model, library, forward, a, &mut g);
     let gap = reverse.step(b) - forward.step(a);
     g.push_interpolated(model, forward.q(a), reverse.q(b), gap.max(0) as usize);
-    push_reverse_branch(model, library, reverse, b, &mut g);
+    push_branch(model, library, reverse, b, &mut g);
     g
 }
 
-/// Turns flat states/controls into a checked solution: the controls are
-/// rolled out exactly from the start, the trajectory is cut at the first
-/// state within the goal tolerance, and the independent checker must accept
-/// it. `None` if it does not.
-pub(crate) fn checked_solution(
-    scenario: &Scenario,
-    model: &dyn Dynamics,
-    controls: &[f64],
-    found_at: f64,
-    stats: &mut Stats,
-) -> Option<Solution> {
-    let (nx, nu) = (model.nx(), model.nu());
-    let states = model.rollout(scenario.start(), controls);
-    let k_total = controls.len() / nu;
-    let k_goal = (1..=k_total)
-        .find(|&k| model.distance(&states[k * nx..(k + 1) * nx], scenario.goal()) <= scenario.goal_tolerance())?;
-    let states = states[..(k_goal + 1) * nx].to_vec();
-    let controls = controls[..k_goal * nu].to_vec();
-    let traj = Trajectory::new(
-        scenario.robot(),
-        states.chunks(nx).map(<[f64]>::to_vec).collect(),
-        controls.chunks(nu).map(<[f64]>::to_vec).collect(),
-    );
-    let report = dynoflux_scenario::check(scenario, &traj);
-    if !report.is_valid() {
-        stats.checker_rejections += 1;
-        return None;
-    }
-    Some(Solution { cost: k_goal as f64 * model.dt(), dt: model.dt(), states, controls, found_at })
-}
-
-/// Repairs `guess` with the DDP and checks the result. Counts the call, its
-/// iterations and its time in `stats`.
-pub(crate) fn repair(
-    scenario: &Scenario,
-    model: &dyn Dynamics,
-    guess: &Guess,
-    max_iter: usize,
-    started: Instant,
-    stats: &mut Stats,
-) -> Option<Solution> {
+/// Repairs `guess` with the DDP (collision costs with the obstacles at each
+/// node's time, at most `max_iter` iterations) and returns its controls,
+/// not yet checked: hand them to [`PlanningContext::accept`]. Counts the
+/// call, its iterations and its time.
+pub(crate) fn repair(ctx: &mut PlanningContext<'_>, guess: &Guess, max_iter: usize) -> Option<Vec<f64>> {
     let t = Instant::now();
+    let (model, scenario) = (ctx.model(), ctx.scenario());
     let field = WorldField { world: scenario.world(), model };
     let bounds = [scenario.world().min(), scenario.world().max()];
     let cost = RepairCost::for_model(model, scenario.goal(), Some(bounds), Some(&field)).ok()?;
     let options = SolverOptions { max_iter, ..SolverOptions::repair() };
     let result = dynoflux_ddp::solve(model, &cost, scenario.start(), 0.0, &guess.states, &guess.controls, &options);
+    let stats = ctx.stats_mut();
     stats.ddp_calls += 1;
     stats.optimization_time += t.elapsed().as_secs_f64();
     let sol = result.ok()?;
     stats.ddp_iterations += sol.iterations as u64;
-    checked_solution(scenario, model, &sol.controls, started.elapsed().as_secs_f64(), stats)
+    Some(sol.controls)
 }
 
-/// How much work the time-scaling of one solution may do.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct ShortenBudget<'a> {
-    /// DDP iterations per repair.
-    pub(crate) ddp_max_iter: usize,
-    /// Most repairs (rounds).
-    pub(crate) max_rounds: usize,
-    /// The run's termination: no round starts after its wall-clock limit.
-    pub(crate) termination: &'a Termination,
-}
-
-/// Time-scaling of a checked solution: resamples its states onto a grid of
-/// `floor(f * K)` steps (the same path, traversed faster), repairs that guess
-/// with the DDP and keeps it if the checker accepts it. Tries `f = 0.9` and
-/// continues from each success (at most `budget.max_rounds` repairs, none
-/// started after the run's time limit), stopping at the first failure.
-/// Returns the improved solutions, cheapest last.
+/// Time-scaling of the best solution: resamples its states onto a grid of
+/// `floor(0.9 K)` steps (the same path, traversed faster), repairs that
+/// guess with the DDP (`ddp_max_iter` iterations) and offers the result to
+/// the context; repeats from each accepted solution (at most `max_rounds`
+/// repairs, none started after the run's time limit) and stops at the
+/// first one that is not accepted. Returns the accepted solutions,
+/// cheapest last.
 ///
-/// This is a cheap stand-in for the free-time trajectory optimisation of
-/// planners.md section 5: the DDP's grid stays fixed within a solve, only
+/// A cheap stand-in for free-time trajectory optimisation (the per-step
+/// time scaling of iDb-A*): the DDP's grid stays fixed within a solve, only
 /// the number of steps changes between solves.
-pub(crate) fn shorten(
-    scenario: &Scenario,
-    model: &dyn Dynamics,
-    solution: &Solution,
-    budget: &ShortenBudget<'_>,
-    started: Instant,
-    stats: &mut Stats,
-) -> Vec<Solution> {
+pub(crate) fn shorten(ctx: &mut PlanningContext<'_>, ddp_max_iter: usize, max_rounds: usize) -> Vec<CheckedSolution> {
+    let model = ctx.model();
     let (nx, nu) = (model.nx(), model.nu());
-    let mut out: Vec<Solution> = Vec::new();
-    for _ in 0..budget.max_rounds {
-        if budget.termination.time_is_up(started) {
+    let mut out: Vec<CheckedSolution> = Vec::new();
+    for _ in 0..max_rounds {
+        if ctx.time_is_up() {
             break;
         }
-        let current = out.last().unwrap_or(solution);
-        let k = current.controls.len() / nu;
+        let Some(current) = ctx.best() else { break };
+        let k = current.steps();
         let k_new = (0.9 * k as f64).floor() as usize;
         if k_new < 2 || k_new >= k {
             break;
         }
+        let (states, controls) = (current.states(), current.controls());
         let mut guess = Guess::default();
         let mut buf = vec![0.0; nx];
         for j in 0..=k_new {
             let s = j as f64 * k as f64 / k_new as f64;
             let i = (s.floor() as usize).min(k - 1);
             let frac = s - i as f64;
-            model.interpolate(
-                &current.states[i * nx..(i + 1) * nx],
-                &current.states[(i + 1) * nx..(i + 2) * nx],
-                frac,
-                &mut buf,
-            );
+            model.interpolate(&states[i * nx..(i + 1) * nx], &states[(i + 1) * nx..(i + 2) * nx], frac, &mut buf);
             guess.states.extend_from_slice(&buf);
             if j < k_new {
-                guess.controls.extend_from_slice(&current.controls[i * nu..(i + 1) * nu]);
+                guess.controls.extend_from_slice(&controls[i * nu..(i + 1) * nu]);
             }
         }
-        match repair(scenario, model, &guess, budget.ddp_max_iter, started, stats) {
-            Some(s) if s.cost < current.cost - 1e-9 => out.push(s),
-            _ => break,
+        match repair(ctx, &guess, ddp_max_iter).and_then(|c| ctx.accept(&c)) {
+            Some(s) => out.push(s),
+            None => break,
         }
     }
     out

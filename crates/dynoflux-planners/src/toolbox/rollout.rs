@@ -23,14 +23,13 @@
 //! the unicycles and the car (up to 1 m at their top speed of 0.5 m/s), 0.3 s
 //! for the planar rotor (30 of its 10 ms steps: held thrusts diverge fast).
 
-use dynoflux_collision::World;
 use dynoflux_dynamics::random::uniform;
 use dynoflux_dynamics::{Dynamics, RobotKind};
 use dynoflux_scenario::SUBSTEPS;
 use rand_chacha::ChaCha8Rng;
 
-use crate::library::MotionLibrary;
-use crate::outcome::Stats;
+use crate::context::PlanningContext;
+use crate::params::PrimitiveParams;
 use crate::toolbox::tree::{NodeId, SpaceTimeTree, expand_k};
 
 /// The default longest random action [s] for a model: 2 s for the unicycles
@@ -55,21 +54,6 @@ pub(crate) fn random_action(model: &dyn Dynamics, t_max: f64, rng: &mut ChaCha8R
     u.repeat(n)
 }
 
-/// What the forward checker needs: the model, the world, the goal region and
-/// the best arrival so far.
-pub(crate) struct ForwardCheck<'a> {
-    /// Robot model.
-    pub(crate) model: &'a dyn Dynamics,
-    /// All obstacles (static and moving).
-    pub(crate) world: &'a World,
-    /// Goal state.
-    pub(crate) goal: &'a [f64],
-    /// Goal tolerance in `d_Q`.
-    pub(crate) goal_tolerance: f64,
-    /// Arrival step of the best solution so far, if any.
-    pub(crate) best_steps: Option<i64>,
-}
-
 /// The valid part of a rolled-out piece.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Checked {
@@ -79,69 +63,67 @@ pub(crate) struct Checked {
     pub(crate) goal: bool,
 }
 
-impl ForwardCheck<'_> {
-    /// Whether a state after the first of `states` lies within the goal tolerance.
-    pub(crate) fn enters_goal(&self, states: &[f64]) -> bool {
-        let nx = self.model.nx();
-        states.chunks(nx).skip(1).any(|x| self.model.distance(x, self.goal) <= self.goal_tolerance)
-    }
+/// Whether a state after the first of `states` lies within the goal tolerance.
+pub(crate) fn enters_goal(ctx: &PlanningContext<'_>, states: &[f64]) -> bool {
+    let model = ctx.model();
+    states.chunks(model.nx()).skip(1).any(|x| model.distance(x, ctx.goal()) <= ctx.goal_tolerance())
+}
 
-    /// Checks `states` (flat, `n + 1` states; the first, already valid, at
-    /// step `first_step`) and returns the longest valid prefix, cut at the
-    /// first goal state. Counts footprint checks in `stats.collision_checks`.
-    pub(crate) fn check(&self, states: &[f64], first_step: i64, stats: &mut Stats) -> Checked {
-        let model = self.model;
-        let (nx, dt) = (model.nx(), model.dt());
-        let n = states.len() / nx - 1;
-        // Bounds, goal and improvement potential: cheap, no collision query.
-        let mut limit = n;
-        let mut goal_at = None;
-        for k in 1..=n {
-            let x = &states[k * nx..(k + 1) * nx];
-            if model.state_violation(x) > 0.0 {
-                limit = k - 1;
-                break;
-            }
-            let step = first_step + k as i64;
-            if model.distance(x, self.goal) <= self.goal_tolerance && self.best_steps.is_none_or(|b| step < b) {
-                limit = k;
-                goal_at = Some(k);
-                break;
-            }
-            let hopeless = self
-                .best_steps
-                .is_some_and(|b| step as f64 * dt + model.lower_bound_time(x, self.goal) >= b as f64 * dt);
-            if hopeless {
-                limit = k - 1;
-                break;
-            }
+/// Checks `states` (flat, `n + 1` states; the first, already valid, at
+/// step `first_step`) and returns the longest valid prefix, cut at the
+/// first goal state that improves on the best solution. Counts footprint
+/// checks in `collision_checks`.
+pub(crate) fn check_piece(ctx: &mut PlanningContext<'_>, states: &[f64], first_step: i64) -> Checked {
+    let (model, world, goal) = (ctx.model(), ctx.world(), ctx.goal());
+    let (tolerance, best) = (ctx.goal_tolerance(), ctx.best_steps());
+    let (nx, dt) = (model.nx(), model.dt());
+    let n = states.len() / nx - 1;
+    // Bounds, goal and improvement potential: cheap, no collision query.
+    let mut limit = n;
+    let mut goal_at = None;
+    for k in 1..=n {
+        let x = &states[k * nx..(k + 1) * nx];
+        if model.state_violation(x) > 0.0 {
+            limit = k - 1;
+            break;
         }
-        if limit == 0 {
-            return Checked { steps: 0, goal: false };
+        let step = first_step + k as i64;
+        if model.distance(x, goal) <= tolerance && best.is_none_or(|b| step < b) {
+            limit = k;
+            goal_at = Some(k);
+            break;
         }
-        // The states and, as the independent checker does, the interior
-        // sub-steps of every step (interpolated, obstacles at the sub-step's
-        // time), as one sequence at `dt / (SUBSTEPS + 1)`: one broad phase for
-        // the whole piece, early exit at the first contact (touching counts,
-        // stricter than the checker's penetration tolerance).
-        let per = SUBSTEPS + 1;
-        let mut fine = vec![0.0; limit * per * nx];
-        for k in 0..limit {
-            let (a, b) = (&states[k * nx..(k + 1) * nx], &states[(k + 1) * nx..(k + 2) * nx]);
-            for i in 1..per {
-                let at = (k * per + i - 1) * nx;
-                model.interpolate(a, b, i as f64 / per as f64, &mut fine[at..at + nx]);
-            }
-            let at = (k * per + per - 1) * nx;
-            fine[at..at + nx].copy_from_slice(b);
+        let hopeless = best.is_some_and(|b| step as f64 * dt + model.lower_bound_time(x, goal) >= b as f64 * dt);
+        if hopeless {
+            limit = k - 1;
+            break;
         }
-        let h = dt / per as f64;
-        let hit = self.world.first_collision(model, &fine, first_step as f64 * dt + h, h);
-        stats.collision_checks += hit.map_or(limit * per, |i| i + 1) as u64;
-        // A contact at fine index `i` lies in step `i / per`: the steps before it are clean.
-        let valid = hit.map_or(limit, |i| i / per);
-        Checked { steps: valid, goal: goal_at == Some(valid) && valid > 0 }
     }
+    if limit == 0 {
+        return Checked { steps: 0, goal: false };
+    }
+    // The states and, as the independent checker does, the interior
+    // sub-steps of every step (interpolated, obstacles at the sub-step's
+    // time), as one sequence at `dt / (SUBSTEPS + 1)`: one broad phase for
+    // the whole piece, early exit at the first contact (touching counts,
+    // stricter than the checker's penetration tolerance).
+    let per = SUBSTEPS + 1;
+    let mut fine = vec![0.0; limit * per * nx];
+    for k in 0..limit {
+        let (a, b) = (&states[k * nx..(k + 1) * nx], &states[(k + 1) * nx..(k + 2) * nx]);
+        for i in 1..per {
+            let at = (k * per + i - 1) * nx;
+            model.interpolate(a, b, i as f64 / per as f64, &mut fine[at..at + nx]);
+        }
+        let at = (k * per + per - 1) * nx;
+        fine[at..at + nx].copy_from_slice(b);
+    }
+    let h = dt / per as f64;
+    let hit = world.first_collision(model, &fine, first_step as f64 * dt + h, h);
+    ctx.stats_mut().collision_checks += hit.map_or(limit * per, |i| i + 1) as u64;
+    // A contact at fine index `i` lies in step `i / per`: the steps before it are clean.
+    let valid = hit.map_or(limit, |i| i / per);
+    Checked { steps: valid, goal: goal_at == Some(valid) && valid > 0 }
 }
 
 /// A feasible piece added to a tree.
@@ -184,50 +166,10 @@ pub(crate) fn add_piece(
     Some(Added { node, goal: checked.goal })
 }
 
-/// A random action rollout from `node`, cut at its last valid state. With
-/// `candidates > 1`, that many random actions are drawn and tried in the
-/// order of their distance to `target` (the first valid, non-duplicate one
-/// is added): "a random action towards a sample". Counts `stats.rollouts`
-/// (one per action drawn).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn random_rollout(
-    tree: &mut SpaceTimeTree,
-    check: &ForwardCheck<'_>,
-    node: NodeId,
-    target: &Target<'_>,
-    candidates: usize,
-    t_max: f64,
-    delta: f64,
-    rng: &mut ChaCha8Rng,
-    stats: &mut Stats,
-) -> Option<Added> {
-    let model = check.model;
-    let q = tree.q(node).to_vec();
-    let step = tree.step(node);
-    let mut drawn: Vec<(f64, usize, Vec<f64>, Vec<f64>)> = (0..candidates.max(1))
-        .map(|c| {
-            let controls = random_action(model, t_max, rng);
-            let states = model.rollout(&q, &controls);
-            let score = if candidates > 1 { target.score(tree, model, &states, step) } else { 0.0 };
-            (score, c, controls, states)
-        })
-        .collect();
-    stats.rollouts += drawn.len() as u64;
-    drawn.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    drawn.into_iter().find_map(|(_, _, controls, states)| {
-        let checked = check.check(&states, step, stats);
-        add_piece(tree, model, node, &controls, &states, checked, delta)
-    })
-}
-
 /// The applicable primitives at `q` (forward lookup within `delta`), each
 /// rolled out from `q` itself: `(primitive index, states)`.
-pub(crate) fn prop_candidates(
-    model: &dyn Dynamics,
-    library: &MotionLibrary<'_>,
-    q: &[f64],
-    delta: f64,
-) -> Vec<(u32, Vec<f64>)> {
+pub(crate) fn prop_candidates(ctx: &PlanningContext<'_>, q: &[f64], delta: f64) -> Vec<(u32, Vec<f64>)> {
+    let (model, library) = (ctx.model(), ctx.library());
     let mut applicable = Vec::new();
     library.forward.query(q, delta, &mut applicable);
     applicable.into_iter().map(|i| (i, model.rollout(q, library.set.primitives[i as usize].controls()))).collect()
@@ -287,53 +229,6 @@ pub(crate) struct PropAttempt {
     pub(crate) any_valid: bool,
 }
 
-/// PROP from one node: the applicable primitives' controls are rolled out
-/// from `node`, ranked by their distance to `target`, and the first (of at
-/// most `max_tries`) whose whole rollout is valid (or that enters the goal
-/// region on the way) and is no duplicate is added. The [`PropAttempt`]
-/// tells the added node and whether any tried piece was valid.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn prop_from(
-    tree: &mut SpaceTimeTree,
-    check: &ForwardCheck<'_>,
-    library: &MotionLibrary<'_>,
-    node: NodeId,
-    target: &Target<'_>,
-    delta: f64,
-    max_tries: usize,
-    stats: &mut Stats,
-) -> PropAttempt {
-    let model = check.model;
-    let nx = model.nx();
-    let q = tree.q(node).to_vec();
-    let step = tree.step(node);
-    // Pieces that pass through the goal region come first, whatever the target.
-    let mut scored: Vec<(f64, u32, Vec<f64>)> = prop_candidates(model, library, &q, delta)
-        .into_iter()
-        .map(|(i, states)| {
-            let score =
-                if check.enters_goal(&states) { f64::NEG_INFINITY } else { target.score(tree, model, &states, step) };
-            (score, i, states)
-        })
-        .collect();
-    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut valid = false;
-    for (_, i, states) in scored.into_iter().take(max_tries) {
-        stats.primitive_applications += 1;
-        let checked = check.check(&states, step, stats);
-        let n = states.len() / nx - 1;
-        if checked.steps < n && !checked.goal {
-            continue;
-        }
-        valid = true;
-        let controls = library.set.primitives[i as usize].controls();
-        if let Some(added) = add_piece(tree, model, node, controls, &states, checked, delta) {
-            return PropAttempt { added: Some(added), any_valid: true };
-        }
-    }
-    PropAttempt { added: None, any_valid: valid }
-}
-
 /// The forward nodes that PROP no longer expands. A node becomes a dead end
 /// after `limit` PROP attempts in which none of its tried pieces was valid:
 /// typically a state from which every primitive crashes (a tilted, falling
@@ -375,41 +270,136 @@ impl DeadEnds {
     }
 }
 
-/// Expand(T, target) with PROP on a feasible tree: the
-/// `ceil(log(|T| + 1))` nearest time-consistent nodes to the target's anchor
-/// that are not dead ends try [`prop_from`] in turn; the first added node is
-/// returned. A node whose tried pieces were all invalid counts one failure
-/// in `dead`.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn expand_prop(
-    tree: &mut SpaceTimeTree,
-    check: &ForwardCheck<'_>,
-    library: &MotionLibrary<'_>,
-    target: &Target<'_>,
+/// How a planner grows a feasible forward tree: set once per run.
+pub(crate) struct ForwardGrowth {
+    /// Discontinuity bound delta of the primitive lookup, and the duplicate
+    /// radius `delta / 2` (model distance).
     delta: f64,
+    /// Primitives tried per node in one PROP attempt.
     max_tries: usize,
-    dead: &mut DeadEnds,
-    stats: &mut Stats,
-) -> Option<Added> {
-    let k = expand_k(tree.len());
-    let (q, step) = target.anchor();
-    let mut neighbours = Vec::new();
-    // Look further when dead ends may have to be skipped; the first `k` live
-    // ones are then the same as without the rule while none is dead.
-    let query = if dead.limit > 0 { 4 * k } else { k };
-    tree.nearest_consistent(check.model, q, step, query, &mut neighbours);
-    neighbours.retain(|&nb| !dead.is_dead(nb));
-    neighbours.truncate(k);
-    for nb in neighbours {
-        let attempt = prop_from(tree, check, library, nb, target, delta, max_tries, stats);
-        if attempt.added.is_some() {
-            return attempt.added;
-        }
-        if !attempt.any_valid {
-            dead.record_failure(nb);
-        }
+    /// Longest random action [s].
+    t_max: f64,
+}
+
+impl ForwardGrowth {
+    /// Growth with `primitives`' lookup radius and tries per PROP attempt,
+    /// and random actions of at most `t_max` [s].
+    pub(crate) fn new(primitives: &PrimitiveParams, t_max: f64) -> Self {
+        Self { delta: primitives.delta, max_tries: primitives.max_tries, t_max }
     }
-    None
+
+    /// A random action rollout from `node`, cut at its last valid state.
+    /// With `candidates > 1`, that many random actions are drawn and tried
+    /// in the order of their distance to `target` (the first valid,
+    /// non-duplicate one is added): "a random action towards a sample".
+    /// Counts `rollouts` (one per action drawn).
+    pub(crate) fn random_rollout(
+        &self,
+        ctx: &mut PlanningContext<'_>,
+        tree: &mut SpaceTimeTree,
+        node: NodeId,
+        target: &Target<'_>,
+        candidates: usize,
+        rng: &mut ChaCha8Rng,
+    ) -> Option<Added> {
+        let model = ctx.model();
+        let q = tree.q(node).to_vec();
+        let step = tree.step(node);
+        let mut drawn: Vec<(f64, usize, Vec<f64>, Vec<f64>)> = (0..candidates.max(1))
+            .map(|c| {
+                let controls = random_action(model, self.t_max, rng);
+                let states = model.rollout(&q, &controls);
+                let score = if candidates > 1 { target.score(tree, model, &states, step) } else { 0.0 };
+                (score, c, controls, states)
+            })
+            .collect();
+        ctx.stats_mut().rollouts += drawn.len() as u64;
+        drawn.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        drawn.into_iter().find_map(|(_, _, controls, states)| {
+            let checked = check_piece(ctx, &states, step);
+            add_piece(tree, model, node, &controls, &states, checked, self.delta)
+        })
+    }
+
+    /// PROP from one node: the applicable primitives' controls are rolled
+    /// out from `node`, ranked by their distance to `target`, and the first
+    /// (of at most `max_tries`) whose whole rollout is valid (or that
+    /// enters the goal region on the way) and is no duplicate is added. The
+    /// [`PropAttempt`] tells the added node and whether any tried piece was
+    /// valid.
+    pub(crate) fn prop_from(
+        &self,
+        ctx: &mut PlanningContext<'_>,
+        tree: &mut SpaceTimeTree,
+        node: NodeId,
+        target: &Target<'_>,
+    ) -> PropAttempt {
+        let (model, library) = (ctx.model(), ctx.library());
+        let nx = model.nx();
+        let q = tree.q(node).to_vec();
+        let step = tree.step(node);
+        // Pieces that pass through the goal region come first, whatever the target.
+        let mut scored: Vec<(f64, u32, Vec<f64>)> = prop_candidates(ctx, &q, self.delta)
+            .into_iter()
+            .map(|(i, states)| {
+                let score = if enters_goal(ctx, &states) {
+                    f64::NEG_INFINITY
+                } else {
+                    target.score(tree, model, &states, step)
+                };
+                (score, i, states)
+            })
+            .collect();
+        scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut valid = false;
+        for (_, i, states) in scored.into_iter().take(self.max_tries) {
+            ctx.stats_mut().primitive_applications += 1;
+            let checked = check_piece(ctx, &states, step);
+            let n = states.len() / nx - 1;
+            if checked.steps < n && !checked.goal {
+                continue;
+            }
+            valid = true;
+            let controls = library.set.primitives[i as usize].controls();
+            if let Some(added) = add_piece(tree, model, node, controls, &states, checked, self.delta) {
+                return PropAttempt { added: Some(added), any_valid: true };
+            }
+        }
+        PropAttempt { added: None, any_valid: valid }
+    }
+
+    /// Expand(T, target) with PROP on a feasible tree: the
+    /// `ceil(log(|T| + 1))` nearest time-consistent nodes to the target's
+    /// anchor that are not dead ends try [`ForwardGrowth::prop_from`] in
+    /// turn; the first added node is returned. A node whose tried pieces
+    /// were all invalid counts one failure in `dead`.
+    pub(crate) fn expand_prop(
+        &self,
+        ctx: &mut PlanningContext<'_>,
+        tree: &mut SpaceTimeTree,
+        target: &Target<'_>,
+        dead: &mut DeadEnds,
+    ) -> Option<Added> {
+        let k = expand_k(tree.len());
+        let (q, step) = target.anchor();
+        let mut neighbours = Vec::new();
+        // Look further when dead ends may have to be skipped; the first `k` live
+        // ones are then the same as without the rule while none is dead.
+        let query = if dead.limit > 0 { 4 * k } else { k };
+        tree.nearest_consistent(ctx.model(), q, step, query, &mut neighbours);
+        neighbours.retain(|&nb| !dead.is_dead(nb));
+        neighbours.truncate(k);
+        for nb in neighbours {
+            let attempt = self.prop_from(ctx, tree, nb, target);
+            if attempt.added.is_some() {
+                return attempt.added;
+            }
+            if !attempt.any_valid {
+                dead.record_failure(nb);
+            }
+        }
+        None
+    }
 }
 
 /// A totally ordered `f64` for priority queues (`BTreeSet`); NaN sorts last.
@@ -433,7 +423,12 @@ impl Ord for Priority {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use dynoflux_collision::World;
+    use crate::library::MotionLibrary;
+    use crate::planner::Problem;
+    use crate::termination::Termination;
+    use crate::toolbox::tree::{Edge, SpaceTimeMetric, TreeDirection};
+    use dynoflux_primitives::generator::random::{RandomParams, generate_random_set};
+    use dynoflux_scenario::Scenario;
     use rand_chacha::rand_core::SeedableRng;
 
     #[test]
@@ -455,47 +450,51 @@ mod tests {
         assert!(longest >= 18, "durations should spread up to t_max");
     }
 
-    /// A unicycle boxed in by four walls 1 mm from its 0.5 m x 0.25 m body:
-    /// every piece towards a target ahead hits a wall, so each PROP attempt
-    /// from the root fails.
+    /// A planning run of `toml` (a unicycle1 scenario) with `library`.
+    fn with_context<R>(toml: &str, library_seed: u64, f: impl FnOnce(&mut PlanningContext<'_>) -> R) -> R {
+        let sc = Scenario::from_toml_str(toml, "test.toml").unwrap_or_else(|e| panic!("{e}"));
+        let params = RandomParams::for_robot(RobotKind::Unicycle1);
+        let set = generate_random_set(sc.model(), &params, library_seed, 200).unwrap();
+        let library = MotionLibrary::new(set, sc.model()).unwrap();
+        let problem = Problem { scenario: &sc, model: sc.model(), library: &library };
+        f(&mut PlanningContext::new(&problem, &Termination::iterations(1)))
+    }
+
+    /// A unicycle boxed in by four walls 1 mm from its 0.5 m x 0.25 m body
+    /// (the goal is outside, out of reach): every piece towards a target
+    /// ahead hits a wall, so each PROP attempt from the root fails.
     #[test]
     fn a_node_whose_pieces_all_fail_becomes_a_dead_end_that_prop_skips() {
-        use crate::toolbox::tree::{Edge, SpaceTimeMetric, TreeDirection};
-        use dynoflux_collision::{Motion, Obstacle, Shape};
-        use dynoflux_primitives::generator::random::{RandomParams, generate_random_set};
-        let m = RobotKind::Unicycle1.model();
-        let set = generate_random_set(m.as_ref(), &RandomParams::for_robot(RobotKind::Unicycle1), 3, 200).unwrap();
-        let library = MotionLibrary::new(set, m.as_ref()).unwrap();
-        let wall = |size: [f64; 2], x: f64, y: f64| {
-            Obstacle::new(Shape::new_box(size).unwrap(), Motion::Static { pose: [x, y, 0.0] }).unwrap()
-        };
         let (gx, gy) = (0.25 + 0.001 + 0.05, 0.125 + 0.001 + 0.05);
-        let walls = vec![
+        let wall = |size: [f64; 2], x: f64, y: f64| {
+            format!("[[obstacles]]\nshape = {{ box = [{}, {}] }}\npose = [{x}, {y}, 0.0]\n", size[0], size[1])
+        };
+        let toml = format!(
+            "name = \"t/boxed\"\ndescription = \"boxed in\"\nrobot = \"unicycle1\"\nstart = [1.0, 1.0, 0.0]\n\
+             goal = [1.8, 1.8, 0.0]\ngoal_tolerance = 0.01\n[world]\nmin = [0.0, 0.0]\nmax = [2.0, 2.0]\n{}{}{}{}",
             wall([0.1, 1.0], 1.0 - gx, 1.0),
             wall([0.1, 1.0], 1.0 + gx, 1.0),
             wall([1.0, 0.1], 1.0, 1.0 - gy),
             wall([1.0, 0.1], 1.0, 1.0 + gy),
-        ];
-        let world = World::new([0.0, 0.0], [2.0, 2.0], walls).unwrap();
-        let goal = [1.0, 1.05, 1.0];
-        let check =
-            ForwardCheck { model: m.as_ref(), world: &world, goal: &goal, goal_tolerance: 0.01, best_steps: None };
+        );
         let ahead = [1.8, 1.0, 0.0];
         let target = Target::State { q: &ahead, step: 40 };
         let grow = |limit: u16| {
-            let mut tree =
-                SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), m.as_ref());
-            let root = tree.add(&[1.0, 1.0, 0.0], 0, None, Edge::Root).unwrap();
-            let mut dead = DeadEnds::new(limit);
-            let mut stats = Stats::default();
-            let mut tried = Vec::new();
-            for _ in 0..5 {
-                let before = stats.primitive_applications;
-                let added = expand_prop(&mut tree, &check, &library, &target, 0.3, 16, &mut dead, &mut stats);
-                assert!(added.is_none(), "a piece from the boxed-in root was valid");
-                tried.push(stats.primitive_applications - before);
-            }
-            (tried, dead, root)
+            with_context(&toml, 3, |ctx| {
+                let m = ctx.model();
+                let mut tree = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m, 0.2, true), m);
+                let root = tree.add(&[1.0, 1.0, 0.0], 0, None, Edge::Root).unwrap();
+                let mut dead = DeadEnds::new(limit);
+                let growth = ForwardGrowth::new(&PrimitiveParams::DEFAULT, 2.0);
+                let mut tried = Vec::new();
+                for _ in 0..5 {
+                    let before = ctx.stats().primitive_applications;
+                    let added = growth.expand_prop(ctx, &mut tree, &target, &mut dead);
+                    assert!(added.is_none(), "a piece from the boxed-in root was valid");
+                    tried.push(ctx.stats().primitive_applications - before);
+                }
+                (tried, dead, root)
+            })
         };
         // With the rule, the root is tried 3 times, then skipped.
         let (tried, dead, root) = grow(3);
@@ -512,24 +511,23 @@ mod tests {
 
     #[test]
     fn the_check_cuts_at_the_world_box_and_at_the_goal() {
-        let m = RobotKind::Unicycle1.model();
-        let world = World::new([0.0, 0.0], [1.0, 1.0], Vec::new()).unwrap();
-        let goal = [0.5, 0.5, 0.0];
-        let check =
-            ForwardCheck { model: m.as_ref(), world: &world, goal: &goal, goal_tolerance: 0.1, best_steps: None };
-        let mut stats = Stats::default();
-        // Straight right at 0.5 m/s from x = 0.72: x = 0.97 after 5 steps, outside after 6.
-        let states = m.rollout(&[0.72, 0.2, 0.0], &[0.5, 0.0].repeat(10));
-        let c = check.check(&states, 0, &mut stats);
-        assert_eq!(c, Checked { steps: 5, goal: false });
-        // Towards the goal: x = 0.12 + 0.05 k is first within 0.1 of x = 0.5 at k = 6 (0.42).
-        let states = m.rollout(&[0.12, 0.5, 0.0], &[0.5, 0.0].repeat(10));
-        let c = check.check(&states, 0, &mut stats);
-        assert_eq!(c, Checked { steps: 6, goal: true });
-        // With a best arrival at step 5 that goal is no improvement and the piece stops before hopeless states.
-        let check = ForwardCheck { best_steps: Some(5), ..check };
-        let c = check.check(&states, 0, &mut stats);
-        assert!(!c.goal && c.steps < 5);
-        assert!(stats.collision_checks > 0);
+        let toml = "name = \"t/box\"\ndescription = \"a 1 m box\"\nrobot = \"unicycle1\"\n\
+                    start = [0.12, 0.5, 0.0]\ngoal = [0.5, 0.5, 0.0]\ngoal_tolerance = 0.1\n\
+                    [world]\nmin = [0.0, 0.0]\nmax = [1.0, 1.0]\n";
+        with_context(toml, 3, |ctx| {
+            let m = ctx.model();
+            // Straight right at 0.5 m/s from x = 0.72: x = 0.97 after 5 steps, outside after 6.
+            let states = m.rollout(&[0.72, 0.2, 0.0], &[0.5, 0.0].repeat(10));
+            assert_eq!(check_piece(ctx, &states, 0), Checked { steps: 5, goal: false });
+            // From the start towards the goal: x = 0.12 + 0.05 k is first within 0.1 of x = 0.5 at k = 6 (0.42).
+            let controls = [0.5, 0.0].repeat(10);
+            let states = m.rollout(ctx.start(), &controls);
+            assert_eq!(check_piece(ctx, &states, 0), Checked { steps: 6, goal: true });
+            assert!(ctx.stats().collision_checks > 0);
+            // Once that is the best solution, the same goal is no improvement and every state is hopeless.
+            assert_eq!(ctx.accept(&controls).map(|s| s.steps()), Some(6));
+            let c = check_piece(ctx, &states, 0);
+            assert!(!c.goal && c.steps < 6, "{c:?}");
+        });
     }
 }

@@ -242,6 +242,7 @@ impl SpaceTimeTree {
     }
 
     /// The ids of the nodes from insertion index `first` on, in insertion order.
+    #[cfg(test)]
     pub(crate) fn ids_from(&self, first: usize) -> impl Iterator<Item = NodeId> + use<> {
         (first as u32..self.nodes.len() as u32).map(NodeId)
     }
@@ -433,6 +434,37 @@ impl SpaceTimeTree {
             out.extend_from_slice(self.rollout_controls(c)?);
         }
         Some(out)
+    }
+}
+
+/// A planner's two trees: the forward tree rooted at the start at `t = 0`
+/// and the reverse tree (goal roots are added by the planner).
+pub(crate) struct TreePair {
+    /// Grows from the start, forward in time.
+    pub(crate) forward: SpaceTimeTree,
+    /// Grows from goal roots, backward in time.
+    pub(crate) reverse: SpaceTimeTree,
+}
+
+impl TreePair {
+    /// Both trees with `metric`, the start as the forward tree's root.
+    pub(crate) fn new(metric: SpaceTimeMetric, model: &dyn Dynamics, start: &[f64]) -> Self {
+        let mut forward = SpaceTimeTree::new(TreeDirection::Forward, metric.clone(), model);
+        let _ = forward.add(start, 0, None, Edge::Root);
+        Self { forward, reverse: SpaceTimeTree::new(TreeDirection::Reverse, metric, model) }
+    }
+
+    /// `(the tree to grow, the other)`: forward first or reverse first.
+    pub(crate) fn ordered(&mut self, forward_first: bool) -> (&mut SpaceTimeTree, &mut SpaceTimeTree) {
+        match forward_first {
+            true => (&mut self.forward, &mut self.reverse),
+            false => (&mut self.reverse, &mut self.forward),
+        }
+    }
+
+    /// The numbers of nodes `(forward, reverse)`.
+    pub(crate) fn sizes(&self) -> (usize, usize) {
+        (self.forward.len(), self.reverse.len())
     }
 }
 
