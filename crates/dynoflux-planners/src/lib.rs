@@ -1,20 +1,30 @@
-//! Kinodynamic planners for known dynamic environments, and the space-time
-//! toolbox they share.
+//! Kinodynamic planners for known dynamic environments: Naive Db-RRT,
+//! ST-Db-RRT, ST-GBRRT and KIST, behind the [`Planner`] trait
+//! ([`make_planner`] builds one by name).
 //!
-//! The toolbox (planners.md section 2): space-time trees on the model's time
-//! grid with time-consistent nearest neighbours (`tree`), the
-//! pseudometric `(1 - lambda) d_Q + lambda |dt|`, conditional sampling with
-//! progressive goal-region expansion (`sampler`), Expand / Connect with the
-//! RAND, BEST and PROP policies (`expand`), and the DDP repair of
-//! discontinuity-bounded paths followed by the independent checker
-//! (`repair`), random action rollouts (`rollout`). Planners, behind the
-//! [`Planner`] trait: Naive Db-RRT and ST-Db-RRT (discontinuity-bounded
-//! search plus DDP repair), ST-GBRRT and KIST (feasible forward trees, no
-//! optimisation); [`make_planner`] builds one by name.
+//! The crate has three layers, one folder each:
+//! - the API (this folder): the [`Problem`] and its [`Termination`], the
+//!   [`PlanningContext`] a run works in, the [`Strategy`] trait and the one
+//!   loop that drives every strategy ([`StrategyPlanner`]), the
+//!   [`Outcome`] with its [`CheckedSolution`]s, [`Stats`] and [`Status`],
+//!   typed parameters ([`params`], [`parameters!`]) and the registry;
+//! - the toolbox (`toolbox/`, crate-internal): space-time trees with
+//!   time-consistent nearest neighbours, conditional sampling in a growing
+//!   time window, Expand / Connect with RAND and BEST, PROP and random
+//!   action rollouts, the bidirectional Db-RRT round, DDP repair and
+//!   time-scaling;
+//! - the algorithms (`algorithms/`): one file per planner, its typed
+//!   parameters and its strategy.
 //!
-//! Units: seconds for times, the model's distance `d_Q` for `delta`;
-//! node times are whole steps of the model's `dt` from the start at `t = 0`.
-//! All randomness comes from the `ChaCha8Rng` passed to `solve`.
+//! Invariants: every solution in an [`Outcome`] has passed
+//! `dynoflux_scenario::check` (a [`CheckedSolution`] can only be made by
+//! [`PlanningContext::accept`], after the checker); all randomness comes
+//! from the `ChaCha8Rng` passed to `solve`, so a run is determined by the
+//! seed, the parameters and an iteration limit.
+//!
+//! Units: seconds for times, the model's distance `d_Q` for `delta`; node
+//! times are whole steps of the model's `dt` from the start at `t = 0`;
+//! states in the world frame (x right, y up, angles counter-clockwise).
 
 mod algorithms;
 mod context;

@@ -1,7 +1,8 @@
-//! From two tree branches to a checked trajectory: assemble the
+//! From tree branches to a repaired trajectory: assemble the
 //! discontinuity-bounded guess on the time grid, repair it with the DDP
-//! (time-dependent collision costs at each node's time) and keep it only if
-//! the independent checker accepts it.
+//! (time-dependent collision costs at each node's time), and time-scale
+//! accepted solutions. The repaired controls are candidates: only
+//! `PlanningContext::accept` (the independent checker) makes them solutions.
 
 use std::time::Instant;
 

@@ -15,9 +15,9 @@
 //! a piece also ends before the first state that can no longer beat it
 //! (`t + t_lb(q, goal) >= best`).
 //!
-//! Random action rollout (planners.md section 2.3): a control drawn
-//! uniformly in the model's control box, held for a duration drawn uniformly
-//! in `[0, t_max]` and rounded to whole steps (at least one). The piece is
+//! Random action rollout (the random propagation of kinodynamic RRT): a
+//! control drawn uniformly in the model's control box, held for a duration
+//! drawn uniformly in `[0, t_max]` and rounded to whole steps (at least one). The piece is
 //! cut at its last valid state; it is rejected if not even its first step is
 //! valid. Default `t_max` per robot ([`default_rollout_duration`]): 2 s for
 //! the unicycles and the car (up to 1 m at their top speed of 0.5 m/s), 0.3 s
@@ -234,8 +234,8 @@ pub(crate) struct PropAttempt {
 /// typically a state from which every primitive crashes (a tilted, falling
 /// rotor; a car nose to a wall). Without the rule the nearest nodes of a
 /// target are often such states and every expansion spends its
-/// `k * max_tries` rollouts on them: in 15 s on the rotor's small ceiling
-/// 97.5 % of the tried pieces were invalid. Random action rollouts ignore
+/// `k * max_tries` rollouts on them (docs/results.md has the rotor's
+/// numbers). Random action rollouts ignore
 /// the rule, so every node can still be expanded (the planners'
 /// probabilistic completeness rests on them). `limit = 0` turns it off.
 #[derive(Clone, Debug, Default)]

@@ -1,5 +1,7 @@
-//! Conditional space-time sampling with progressive goal-region expansion
-//! (ST-RRT*, planners.md section 2.2).
+//! Conditional space-time sampling with ST-RRT*'s progressive goal-region
+//! expansion (Grothe et al., "ST-RRT*: asymptotically-optimal bidirectional
+//! motion planning through space-time", section IV). The planning context
+//! owns the window; planners draw through `PlanningContext::sample`.
 //!
 //! Time bounds start at `[t_lb(start, goal), f * max(t_lb(start, goal), 1 s)]`
 //! (the 1 s floor keeps the first window useful when start and goal are

@@ -2,7 +2,10 @@
 //!
 //! A node is a state `q` at a clock time `step * dt` [s] on the model's time
 //! grid (jumps are rounded up to whole steps, so every node of every tree lies
-//! on the grid the final trajectory uses). Nearest-neighbour candidates come
+//! on the grid the final trajectory uses), named by a [`NodeId`] that is only
+//! meaningful in its own tree. Invariant: nodes are only added, and the k-d
+//! index always holds exactly the tree's nodes (the node list is private, so
+//! nothing else can change it). Nearest-neighbour candidates come
 //! from a kiddo k-d tree over an embedding of `(q, t)`: each real component
 //! scaled by its `d_Q` weight, each angle as `(w cos, w sin)`, all times
 //! `(1 - lambda)`, and the time as `lambda * t`. The candidates are then ranked
