@@ -19,11 +19,18 @@
 //! - `world.rs`: [`World`] (bounds + obstacles) and its queries, returning
 //!   [`Proximity`] for distances.
 //!
-//! The narrow phase is written here rather than called through parry's
-//! dynamic shape queries: the robot is always a box, so the pairs are few and
-//! small; exact closed forms are several times faster and give the witness
-//! points the gradient needs. parry is used in the tests as a second,
-//! independent reference.
+//! The narrow phase is written here rather than called through parry2d-f64's
+//! shape queries, for measured reasons (`benches/parry.rs`, numbers in
+//! docs/results.md). Boolean test: a query's cost is mostly placing the
+//! footprint and the broad phase, which any implementation needs; the exact
+//! test itself costs about 75 ns per robot-obstacle pair here against about
+//! 95 ns for parry's `intersection_test` on the same pair, so routing it
+//! through parry would not make `World::is_free` faster, and for convex
+//! polygons parry answers with GJK's tolerance where ours is exact. Signed
+//! distance: ours (2.0 M/s) is within 15 % of parry's `contact` (2.3 M/s)
+//! and also returns the gradient with respect to the state, which parry does
+//! not. parry is therefore only a dev-dependency: the second, independent
+//! reference in the tests, and the other side of the bench.
 //!
 //! ```
 //! use dynoflux_collision::{Motion, Obstacle, Shape, World};
