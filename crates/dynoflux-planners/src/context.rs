@@ -63,7 +63,7 @@ impl From<Refusal> for Status {
 }
 
 /// A trajectory that passed `dynoflux_scenario::check`: states at times
-/// `k * dt` [s] from the start state at `t = 0` to the first state within
+/// `k * dt` \[s\] from the start state at `t = 0` to the first state within
 /// the goal tolerance. Only [`PlanningContext::accept`] makes one.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckedSolution {
@@ -86,7 +86,7 @@ impl CheckedSolution {
         &self.controls
     }
 
-    /// Time step [s] (the model's).
+    /// Time step \[s\] (the model's).
     pub fn dt(&self) -> f64 {
         self.dt
     }
@@ -96,12 +96,12 @@ impl CheckedSolution {
         self.steps
     }
 
-    /// Cost = duration `K * dt` [s].
+    /// Cost = duration `K * dt` \[s\].
     pub fn cost(&self) -> f64 {
         self.cost
     }
 
-    /// Wall time [s] from the start of the run to when this solution was
+    /// Wall time \[s\] from the start of the run to when this solution was
     /// checked (so the first one's is t_1, optimisation time included).
     pub fn found_at(&self) -> f64 {
         self.found_at
@@ -138,7 +138,7 @@ impl Outcome {
         &self.solutions
     }
 
-    /// Anytime trace: `(wall time [s], best cost so far [s])`, one entry per
+    /// Anytime trace: `(wall time \[s\], best cost so far \[s\])`, one entry per
     /// solution.
     pub fn trace(&self) -> &[(f64, f64)] {
         &self.trace
@@ -149,7 +149,7 @@ impl Outcome {
         &self.stats
     }
 
-    /// The first solution's wall time [s] (t_1).
+    /// The first solution's wall time \[s\] (t_1).
     pub fn time_to_first(&self) -> Option<f64> {
         self.solutions.first().map(|s| s.found_at)
     }
@@ -159,12 +159,12 @@ impl Outcome {
         self.solutions.last()
     }
 
-    /// The first solution's cost [s].
+    /// The first solution's cost \[s\].
     pub fn first_cost(&self) -> Option<f64> {
         self.solutions.first().map(|s| s.cost)
     }
 
-    /// The best cost [s].
+    /// The best cost \[s\].
     pub fn best_cost(&self) -> Option<f64> {
         self.best().map(|s| s.cost)
     }
@@ -176,7 +176,7 @@ pub(crate) struct SpaceTimeSample {
     pub(crate) q: Vec<f64>,
     /// Its time rounded to the grid, in steps of `dt`.
     pub(crate) step: i64,
-    /// `(old, new)` upper bounds [s] when drawing it completed a batch and
+    /// `(old, new)` upper bounds \[s\] when drawing it completed a batch and
     /// the window grew.
     pub(crate) grown: Option<(f64, f64)>,
 }
@@ -263,7 +263,7 @@ impl<'p> PlanningContext<'p> {
         !self.termination.stops_at_first_solution()
     }
 
-    /// Wall time [s] since the run started.
+    /// Wall time \[s\] since the run started.
     pub fn elapsed(&self) -> f64 {
         self.started.elapsed().as_secs_f64()
     }
@@ -412,7 +412,7 @@ impl<'p> PlanningContext<'p> {
         self.add_goal_roots(reverse, lower, upper, rng)
     }
 
-    /// The window's bounds `(lower, upper)` [s].
+    /// The window's bounds `(lower, upper)` \[s\].
     ///
     /// # Panics
     /// If no window was opened: a programming error in the planner.
@@ -435,7 +435,7 @@ impl<'p> PlanningContext<'p> {
     }
 
     /// Adds goal roots (the goal state as a root at a grid time) to `tree`
-    /// at the window's number of uniformly random times in `[lo, hi]` [s],
+    /// at the window's number of uniformly random times in `[lo, hi]` \[s\],
     /// skipping times at which the goal is occupied. Returns the new roots.
     pub(crate) fn add_goal_roots(
         &self,

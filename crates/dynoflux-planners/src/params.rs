@@ -367,10 +367,10 @@ pub const RANGE_FACTOR: ParamSpec = ParamSpec::new("1", 1.7, 1.01, 10.0);
 /// Goal roots added per window (at the start and per growth).
 pub const GOAL_ROOTS: ParamSpec = ParamSpec::new("roots", 4.0, 1.0, 1e3);
 
-/// Latest arrival time searched [s].
+/// Latest arrival time searched \[s\].
 pub const HORIZON: ParamSpec = ParamSpec::new("s", 300.0, 1.0, 1e6);
 
-/// Longest random action [s]; 0 = the robot's default.
+/// Longest random action in seconds; 0 = the robot's default.
 pub const ROLLOUT_T_MAX: ParamSpec = ParamSpec::new("s", 0.0, 0.0, 100.0);
 
 /// Most expansions of one Connect.

@@ -22,8 +22,8 @@ pub struct Stats {
     pub ddp_iterations: u64,
     /// Candidate solutions rejected by the independent checker.
     pub checker_rejections: u64,
-    /// Wall time in search [s] (everything but optimisation).
+    /// Wall time in search \[s\] (everything but optimisation).
     pub search_time: f64,
-    /// Wall time in trajectory optimisation [s].
+    /// Wall time in trajectory optimisation \[s\].
     pub optimization_time: f64,
 }

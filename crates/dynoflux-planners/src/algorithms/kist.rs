@@ -87,7 +87,7 @@ crate::parameters! {
         p_other: f64 = PROBABILITY.with_default(0.3),
         /// Probability that a forward expansion is a random action rollout.
         p_rollout: f64 = PROBABILITY.with_default(0.1),
-        /// Longest random action [s]; 0 = the robot's default (2 s, rotor 0.3 s).
+        /// Longest random action in seconds; 0 = the robot's default (2 s, rotor 0.3 s).
         rollout_t_max: f64 = ROLLOUT_T_MAX,
         /// Failed PROP attempts (no valid piece) after which a forward node is no longer expanded by PROP
         /// (0: never).
@@ -110,7 +110,7 @@ const CONNECT_NEIGHBOURS: usize = 4;
 struct Waypoint {
     q: Vec<f64>,
     step: i64,
-    /// Time [s] from here to the branch's goal root.
+    /// Time \[s\] from here to the branch's goal root.
     to_goal: f64,
 }
 

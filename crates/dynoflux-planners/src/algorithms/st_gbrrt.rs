@@ -66,7 +66,7 @@ crate::parameters! {
         exploit_repeats: u32 = ParamSpec::new("expansions", 3.0, 1.0, 1e3),
         /// Weight w of the cost-to-goal in f = t + w h.
         heuristic_weight: f64 = HEURISTIC_WEIGHT,
-        /// Longest random action [s]; 0 = the robot's default (2 s, rotor 0.3 s).
+        /// Longest random action in seconds; 0 = the robot's default (2 s, rotor 0.3 s).
         rollout_t_max: f64 = ROLLOUT_T_MAX,
     }
 }
@@ -103,7 +103,7 @@ struct Guidance {
 }
 
 impl Guidance {
-    /// `f = t_v + w * (t_lb(v, u) + c2g(u))` [s].
+    /// `f = t_v + w * (t_lb(v, u) + c2g(u))` \[s\].
     fn key(&self, model: &dyn Dynamics, fwd: &SpaceTimeTree, v: NodeId, rev: &SpaceTimeTree, u: NodeId) -> f64 {
         let dt = model.dt();
         let c2g = (rev.root_step(u) - rev.step(u)) as f64 * dt;

@@ -32,7 +32,7 @@ use crate::context::PlanningContext;
 use crate::params::PrimitiveParams;
 use crate::toolbox::tree::{NodeId, SpaceTimeTree, expand_k};
 
-/// The default longest random action [s] for a model: 2 s for the unicycles
+/// The default longest random action \[s\] for a model: 2 s for the unicycles
 /// and the car, 0.3 s for the planar rotor, 20 steps for an unknown model.
 pub(crate) fn default_rollout_duration(model: &dyn Dynamics) -> f64 {
     match RobotKind::from_dynobench_id(model.id()) {
@@ -43,7 +43,7 @@ pub(crate) fn default_rollout_duration(model: &dyn Dynamics) -> f64 {
 }
 
 /// A random action: `n` copies of one control drawn uniformly in the control
-/// box, `n = max(1, round(d / dt))` with `d` uniform in `[0, t_max]` [s].
+/// box, `n = max(1, round(d / dt))` with `d` uniform in `[0, t_max]` \[s\].
 /// Flat, `n * nu`.
 pub(crate) fn random_action(model: &dyn Dynamics, t_max: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
     let nu = model.nu();
@@ -283,7 +283,7 @@ pub(crate) struct ForwardGrowth {
 
 impl ForwardGrowth {
     /// Growth with `primitives`' lookup radius and tries per PROP attempt,
-    /// and random actions of at most `t_max` [s].
+    /// and random actions of at most `t_max` \[s\].
     pub(crate) fn new(primitives: &PrimitiveParams, t_max: f64) -> Self {
         Self { delta: primitives.delta, max_tries: primitives.max_tries, t_max }
     }

@@ -21,15 +21,15 @@ use rand_chacha::ChaCha8Rng;
 /// The state of the time window and the batch counter.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct TimeWindow {
-    /// Lower bound [s]: `t_lb(start, goal)`.
+    /// Lower bound \[s\]: `t_lb(start, goal)`.
     pub(crate) lower: f64,
-    /// Current upper bound [s].
+    /// Current upper bound \[s\].
     pub(crate) upper: f64,
     /// Samples per batch `b`.
     pub(crate) batch: u64,
     /// Growth factor `f` of the upper bound per batch.
     pub(crate) factor: f64,
-    /// Largest upper bound [s] the expansion may reach (infinite: no cap).
+    /// Largest upper bound \[s\] the expansion may reach (infinite: no cap).
     pub(crate) horizon: f64,
     drawn: u64,
     solved: bool,
@@ -40,7 +40,7 @@ pub(crate) struct TimeWindow {
 pub(crate) struct Sample {
     /// State.
     pub(crate) q: Vec<f64>,
-    /// Time [s].
+    /// Time \[s\].
     pub(crate) t: f64,
 }
 
@@ -59,7 +59,7 @@ impl TimeWindow {
         }
     }
 
-    /// The same window with its expansion capped at `horizon` [s] (never
+    /// The same window with its expansion capped at `horizon` \[s\] (never
     /// below the lower bound, so the window is never empty).
     pub(crate) fn with_horizon(mut self, horizon: f64) -> Self {
         self.horizon = horizon.max(self.lower);
@@ -67,7 +67,7 @@ impl TimeWindow {
         self
     }
 
-    /// Fixes the upper bound at the best arrival time `best` [s] and stops
+    /// Fixes the upper bound at the best arrival time `best` \[s\] and stops
     /// the expansion.
     pub(crate) fn tighten(&mut self, best: f64) {
         self.solved = true;

@@ -1,6 +1,6 @@
 //! Space-time search trees with time-consistent nearest neighbours.
 //!
-//! A node is a state `q` at a clock time `step * dt` [s] on the model's time
+//! A node is a state `q` at a clock time `step * dt` \[s\] on the model's time
 //! grid (jumps are rounded up to whole steps, so every node of every tree lies
 //! on the grid the final trajectory uses), named by a [`NodeId`] that is only
 //! meaningful in its own tree. Invariant: nodes are only added, and the k-d
