@@ -11,7 +11,7 @@
 //! file. Writes are atomic (the scenario crate's `Trajectory::save`).
 //!
 //! Calibration: each instance's best known cost against its `paper_cost`;
-//! a ratio outside `1 +- CALIBRATION_BAND` is flagged.
+//! a ratio outside `CALIBRATION_BAND` ([0.8, 1.25]) is flagged.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -23,8 +23,9 @@ use crate::record::RunRecord;
 use crate::store::{ReadMode, parent_dir, read_records};
 use crate::summary::num;
 
-/// Allowed relative deviation of our best cost from the paper's (25 %).
-pub const CALIBRATION_BAND: f64 = 0.25;
+/// Allowed range of our best cost over the paper's best c: [0.8, 1.25]
+/// (the suite test in the scenario crate enforces the same band).
+pub const CALIBRATION_BAND: (f64, f64) = (0.8, 1.25);
 
 /// What happened to one instance's witness.
 #[derive(Clone, Debug, PartialEq)]
@@ -59,7 +60,7 @@ impl WitnessEntry {
 
     /// Whether the ratio is outside the calibration band.
     pub fn flagged(&self) -> bool {
-        self.ratio().is_some_and(|r| (r - 1.0).abs() > CALIBRATION_BAND)
+        self.ratio().is_some_and(|r| !(CALIBRATION_BAND.0..=CALIBRATION_BAND.1).contains(&r))
     }
 }
 

@@ -404,8 +404,24 @@ impl<'p> PlanningContext<'p> {
         reverse: &mut SpaceTimeTree,
         rng: &mut ChaCha8Rng,
     ) -> Vec<NodeId> {
-        let window = TimeWindow::new(self.model, self.start(), self.goal(), params.batch, params.range_factor)
-            .with_horizon(params.horizon);
+        self.open_window_at(params, reverse, rng, None)
+    }
+
+    /// [`PlanningContext::open_window`] with the window's lower bound at
+    /// `lower` \[s\] when given (an informed planner's certified arrival-time
+    /// bound) instead of the model's `t_lb(start, goal)`.
+    pub(crate) fn open_window_at(
+        &mut self,
+        params: &SpaceTimeParams,
+        reverse: &mut SpaceTimeTree,
+        rng: &mut ChaCha8Rng,
+        lower: Option<f64>,
+    ) -> Vec<NodeId> {
+        let mut window = TimeWindow::new(self.model, self.start(), self.goal(), params.batch, params.range_factor);
+        if let Some(lower) = lower {
+            window = window.with_lower(lower);
+        }
+        let window = window.with_horizon(params.horizon);
         let (lower, upper) = (window.lower, window.upper);
         self.window = Some(window);
         self.goal_roots = params.goal_roots;

@@ -3,6 +3,7 @@
 //! The registry is one table: a planner is registered by one line in
 //! [`PLANNERS`], and its name is its strategy's [`Strategy::NAME`].
 
+use crate::algorithms::ist_db_rrt::IstDbRrt;
 use crate::algorithms::kist::Kist;
 use crate::algorithms::naive_db_rrt::NaiveDbRrt;
 use crate::algorithms::st_db_rrt::StDbRrt;
@@ -28,8 +29,9 @@ const fn entry<S: Strategy + 'static>() -> Entry {
     Entry { name: S::NAME, make: make::<S> }
 }
 
-/// The registered planners, in the paper's order.
-const PLANNERS: &[Entry] = &[entry::<NaiveDbRrt>(), entry::<StDbRrt>(), entry::<StGbrrt>(), entry::<Kist>()];
+/// The registered planners: the paper's four in its order, then ours.
+const PLANNERS: &[Entry] =
+    &[entry::<NaiveDbRrt>(), entry::<StDbRrt>(), entry::<StGbrrt>(), entry::<Kist>(), entry::<IstDbRrt>()];
 
 /// The names of [`PLANNERS`].
 const NAMES: [&str; PLANNERS.len()] = {

@@ -63,8 +63,8 @@ fn assert_checked(sc: &Scenario, out: &Outcome) {
 }
 
 #[test]
-fn the_registry_lists_the_paper_order() {
-    assert_eq!(planner_names(), &["naive-db-rrt", "st-db-rrt", "st-gbrrt", "kist"]);
+fn the_registry_lists_the_papers_planners_then_ours() {
+    assert_eq!(planner_names(), &["naive-db-rrt", "st-db-rrt", "st-gbrrt", "kist", "ist-db-rrt"]);
     for name in ["st-gbrrt", "kist"] {
         let p = dynoflux_planners::make_planner(name).unwrap();
         assert_eq!(p.name(), name);

@@ -23,7 +23,7 @@
 //! valid" does not collision-check hundreds of candidates in cluttered places.
 
 use dynoflux_collision::World;
-use dynoflux_dynamics::{Dynamics, MAX_NX, Offset};
+use dynoflux_dynamics::{Dynamics, MAX_NX, Offset, SpeedLimit};
 use rand_chacha::ChaCha8Rng;
 
 use crate::context::PlanningContext;
@@ -50,6 +50,38 @@ pub(crate) struct PrimitiveExpansion {
     /// problem's (the naive planner's static obstacles: its reverse nodes
     /// have no meaningful time).
     reverse_world: Option<World>,
+    /// An informed planner's pruning once a solution exists (none for the
+    /// paper's planners).
+    informed: Option<Informed>,
+}
+
+/// Pruning of an informed anytime phase: once a solution of `K*` steps
+/// exists, a forward node at step `k` is not added when `k` plus a lower
+/// bound on the steps from it to the goal region reaches `K*`, and a reverse
+/// node is not added when its goal root does not arrive before `K*`. The
+/// bound is the point relaxation's free-space time (the reference point at
+/// the model's top speed to the goal region), which never exceeds the real
+/// time to the goal.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Informed {
+    /// The goal position `[x, y]` \[m\].
+    pub(crate) goal: [f64; 2],
+    /// Position radius \[m\] of the goal region.
+    pub(crate) goal_radius: f64,
+    /// The reference point's speed limit.
+    pub(crate) speed: SpeedLimit,
+}
+
+impl Informed {
+    /// A lower bound \[s\] on the time from state `q` to the goal region.
+    pub(crate) fn time_to_goal(&self, q: &[f64]) -> f64 {
+        let (dx, dy) = (q[0] - self.goal[0], q[1] - self.goal[1]);
+        let d = match self.speed {
+            SpeedLimit::Euclidean(_) => dx.hypot(dy),
+            SpeedLimit::PerAxis(_) => dx.abs().max(dy.abs()),
+        };
+        (d - self.goal_radius).max(0.0) / self.speed.value()
+    }
 }
 
 /// An applied primitive before it becomes a node.
@@ -64,7 +96,12 @@ impl PrimitiveExpansion {
     /// Expansion with `primitives`' discontinuity bound and tries per
     /// neighbour, both trees checked against the problem's world.
     pub(crate) fn new(primitives: &PrimitiveParams) -> Self {
-        Self { delta: primitives.delta, max_tries: primitives.max_tries, reverse_world: None }
+        Self { delta: primitives.delta, max_tries: primitives.max_tries, reverse_world: None, informed: None }
+    }
+
+    /// The same with an informed planner's pruning (see [`Informed`]).
+    pub(crate) fn with_pruning(self, informed: Informed) -> Self {
+        Self { informed: Some(informed), ..self }
     }
 
     /// The same with reverse nodes checked against `world` instead.
@@ -130,6 +167,18 @@ impl PrimitiveExpansion {
                 let c = apply((model, library), direction, (&q, step), i);
                 if timed && !time_admissible(ctx, direction, &c.landing, c.step) {
                     continue;
+                }
+                if let (Some(informed), Some(best)) = (&self.informed, ctx.best_steps()) {
+                    let hopeless = match direction {
+                        TreeDirection::Forward => {
+                            let to_go = (informed.time_to_goal(&c.landing) / model.dt() - 1e-9).ceil() as i64;
+                            c.step + to_go >= best
+                        }
+                        TreeDirection::Reverse => tree.root_step(nb) >= best,
+                    };
+                    if hopeless {
+                        continue;
+                    }
                 }
                 // Every state of the applied primitive at its own time.
                 let first_step = match direction {

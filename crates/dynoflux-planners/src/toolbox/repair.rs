@@ -198,3 +198,31 @@ pub(crate) fn shorten(ctx: &mut PlanningContext<'_>, ddp_max_iter: usize, max_ro
     }
     out
 }
+
+/// Free-time repair of a feasible candidate (`controls` from the start, not
+/// necessarily checked): per-step time scales as decision variables, the
+/// collision cost at the scaled times, resampled onto the model's grid and
+/// polished by the fixed-time DDP (`dynoflux_ddp::repair_free_time`, at most
+/// `rounds` rounds). Returns the shorter grid trajectory's controls, not yet
+/// checked (hand them to [`PlanningContext::accept`]); `None` when nothing
+/// shorter was found. Counts one DDP call per round, the polish iterations
+/// and the time.
+pub(crate) fn free_time(ctx: &mut PlanningContext<'_>, controls: &[f64], rounds: usize) -> Option<Vec<f64>> {
+    let t = Instant::now();
+    let (model, scenario) = (ctx.model(), ctx.scenario());
+    let field = WorldField { world: scenario.world(), model };
+    let bounds = [scenario.world().min(), scenario.world().max()];
+    let cost = RepairCost::for_model(model, scenario.goal(), Some(bounds), Some(&field)).ok()?;
+    let options = dynoflux_ddp::FreeTimeOptions { goal_tolerance: ctx.goal_tolerance(), rounds, ..Default::default() };
+    let states = model.rollout(scenario.start(), controls);
+    let result = dynoflux_ddp::repair_free_time(model, &cost, scenario.start(), 0.0, &states, controls, &options);
+    let stats = ctx.stats_mut();
+    stats.optimization_time += t.elapsed().as_secs_f64();
+    let result = result.ok()?;
+    stats.ddp_calls += result.rounds as u64;
+    stats.ddp_iterations += (result.free_time.iterations + result.polish_iterations) as u64;
+    match result.outcome {
+        dynoflux_ddp::FreeTimeOutcome::Shortened(s) => Some(s.controls),
+        dynoflux_ddp::FreeTimeOutcome::Kept(_) => None,
+    }
+}

@@ -59,6 +59,15 @@ impl TimeWindow {
         }
     }
 
+    /// The same window opened at `lower` \[s\] instead of the model's
+    /// `t_lb(start, goal)` (an informed planner's certified arrival-time
+    /// bound); the upper bound starts at `factor * max(lower, 1)`.
+    pub(crate) fn with_lower(mut self, lower: f64) -> Self {
+        self.lower = lower;
+        self.upper = self.factor * lower.max(1.0);
+        self
+    }
+
     /// The same window with its expansion capped at `horizon` \[s\] (never
     /// below the lower bound, so the window is never empty).
     pub(crate) fn with_horizon(mut self, horizon: f64) -> Self {

@@ -1,0 +1,133 @@
+//! IST-Db-RRT, "informed ST-Db-RRT": ST-Db-RRT with the three extensions
+//! the paper names and leaves open, and our fifth planner.
+//!
+//! 1. **Informed arrival times.** Once per run (its time counts towards
+//!    t_1) the certified arrival-time bound `T_lb` of the instance is
+//!    computed (`dynoflux_scenario::bound`); the goal window opens at
+//!    `T_lb` instead of the model's heuristic `t_lb(start, goal)`, so goal
+//!    roots are never placed at arrival times no trajectory can reach, and a
+//!    late feasible window (Wait, Elevator) is where the window starts. After
+//!    a solution of cost `c*` the window is `[T_lb, c*)`.
+//! 2. **Free-time repair.** Every repaired connection is shortened by the
+//!    DDP with per-step time scales (`toolbox::repair::free_time`), resampled
+//!    onto the model's grid and polished, instead of ST-Db-RRT's loop of
+//!    10 %-shorter fixed grids.
+//! 3. **Informed anytime search.** After the first solution both trees keep
+//!    growing, but a forward node whose time plus a lower bound on the time
+//!    to the goal (the point relaxation's free-space time) reaches `c*`, and
+//!    a reverse node whose goal root does not arrive before `c*`, are not
+//!    added; every new connection is repaired with free time. Rewiring in
+//!    space-time was not built (docs/results.md).
+//!
+//! Invariant: as every planner, it hands candidates to the context, which
+//! alone makes checked solutions; all randomness comes from the run's RNG.
+//! The search itself (one round of Expand with RAND and Connect with BEST,
+//! the fixed-grid DDP repair of the assembled path) is ST-Db-RRT's, so with
+//! the same seed the two differ only where the extensions act.
+
+use rand_chacha::ChaCha8Rng;
+
+use dynoflux_scenario::bound::{BoundOptions, Relaxation, arrival_lower_bound};
+
+use crate::context::{PlanningContext, Refusal};
+use crate::params::{CONNECT_STEPS, DDP_MAX_ITER, ParamSpec, PrimitiveParams, SpaceTimeParams};
+use crate::strategy::{Flow, Strategy};
+use crate::toolbox::bidirectional::Bidirectional;
+use crate::toolbox::expand::{Informed, PrimitiveExpansion};
+use crate::toolbox::repair::{assemble, free_time, repair};
+use crate::toolbox::tree::{SpaceTimeMetric, TreePair};
+
+crate::parameters! {
+    /// The parameters of IST-Db-RRT: ST-Db-RRT's, and the free-time repair's rounds.
+    pub struct IstDbRrtParams {
+        #[group]
+        /// Primitive expansion of both trees; `delta` also bounds the gap where the trees meet.
+        primitives: PrimitiveParams = PrimitiveParams::DEFAULT,
+        #[group]
+        /// Space-time sampling, with ST-Db-RRT's b = 12 000 samples per batch; the window opens at the
+        /// certified arrival-time bound.
+        space_time: SpaceTimeParams = SpaceTimeParams { batch: 12000, ..SpaceTimeParams::DEFAULT },
+        /// Most expansions of one Connect.
+        connect_steps: usize = CONNECT_STEPS,
+        /// DDP iterations per fixed-grid repair.
+        ddp_max_iter: usize = DDP_MAX_ITER,
+        /// Rounds of each free-time repair (each shortens by at most half); 0 turns free time off.
+        free_time_rounds: usize = ParamSpec::new("rounds", 3.0, 0.0, 10.0),
+    }
+}
+
+/// The search state of IST-Db-RRT: ST-Db-RRT's trees with an informed
+/// window and pruning.
+pub struct IstDbRrt {
+    params: IstDbRrtParams,
+    search: Bidirectional,
+}
+
+impl Strategy for IstDbRrt {
+    const NAME: &'static str = "ist-db-rrt";
+    type Params = IstDbRrtParams;
+
+    fn init(params: &IstDbRrtParams, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) -> Result<Self, Refusal> {
+        let (model, scenario) = (ctx.model(), ctx.scenario());
+        let horizon = params.space_time.horizon;
+        let bound = arrival_lower_bound(scenario, &BoundOptions { horizon, ..BoundOptions::default() });
+        // An unreachable goal leaves nothing to search but the horizon itself.
+        let lower = bound.t_lb.min(horizon);
+        let mut trees = TreePair::new(SpaceTimeMetric::new(model, params.space_time.lambda, true), model, ctx.start());
+        ctx.open_window_at(&params.space_time, &mut trees.reverse, rng, Some(lower));
+        let relax = Relaxation::of(scenario);
+        let informed =
+            Informed { goal: [ctx.goal()[0], ctx.goal()[1]], goal_radius: relax.goal_radius, speed: relax.speed };
+        let expansion = PrimitiveExpansion::new(&params.primitives).with_pruning(informed);
+        let search = Bidirectional::new(trees, expansion, &params.primitives, params.connect_steps);
+        Ok(Self { params: *params, search })
+    }
+
+    fn search(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) -> Flow {
+        self.iteration(ctx, rng);
+        Flow::Continue
+    }
+
+    fn tree_sizes(&self) -> (usize, usize) {
+        self.search.trees.sizes()
+    }
+}
+
+impl IstDbRrt {
+    /// One round; a connection is repaired on the fixed grid, offered to the
+    /// context, and (in an anytime run) shortened with free time.
+    fn iteration(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) {
+        let p = &self.params;
+        let Some(sample) = ctx.sample(rng) else { return };
+        if let Some((before, upper)) = sample.grown {
+            ctx.add_goal_roots(&mut self.search.trees.reverse, before, upper, rng);
+        }
+        let forward_first = ctx.iterations() % 2 == 1;
+        let best = ctx.best_steps();
+        let improves = |trees: &TreePair, _, ri| best.is_none_or(|best| trees.reverse.root_step(ri) < best);
+        let Some((fi, ri)) = self.search.round(ctx, forward_first, (&sample.q, sample.step), rng, improves) else {
+            return;
+        };
+        let trees = &self.search.trees;
+        let guess = assemble(ctx.model(), ctx.library(), &trees.forward, fi, &trees.reverse, ri);
+        let Some(controls) = repair(ctx, &guess, p.ddp_max_iter) else { return };
+        let before = ctx.best_steps();
+        ctx.accept(&controls);
+        // Free time from the repaired connection, whether or not it improved
+        // on its own: its shortened form may.
+        if ctx.anytime() && p.free_time_rounds > 0 && !ctx.time_is_up() {
+            let start = ctx.best().filter(|_| ctx.best_steps() != before).map(|b| b.controls().to_vec());
+            let from = start.unwrap_or(controls);
+            if let Some(shorter) = free_time(ctx, &from, p.free_time_rounds) {
+                ctx.accept(&shorter);
+            }
+        }
+        if ctx.best_steps() != before
+            && let Some(best) = ctx.best()
+        {
+            let cost = best.cost();
+            let (lower, _) = ctx.window_bounds();
+            ctx.add_goal_roots(&mut self.search.trees.reverse, lower, cost, rng);
+        }
+    }
+}
