@@ -11,6 +11,7 @@ use std::process::Command;
 /// strictly lower layer (ARCHITECTURE.md, "Dependency direction").
 const LAYERS: &[(&str, u32)] = &[
     ("dynoflux-dynamics", 0),
+    ("dynoflux-records", 0),
     ("dynoflux-collision", 1),
     ("dynoflux-ddp", 2),
     ("dynoflux-scenario", 2),
@@ -205,9 +206,9 @@ fn outside_paths(file: &str, text: &str) -> Vec<OutsidePath> {
             let mut why = None;
             if ups > 0 && bases.iter().all(|&depth| ups > depth) {
                 why = Some("climbs above the repository root");
-            } else if ups > 0 && rest.starts_with("shared/") && bases.iter().all(|&depth| ups >= depth) {
-                why = Some("names the developers' shared/ folder, which a clone does not have");
-            } else if developers_folder.iter().any(|d| token.starts_with(&format!("shared/{d}"))) {
+            } else if (ups > 0 && rest.starts_with("shared/") && bases.iter().all(|&depth| ups >= depth))
+                || developers_folder.iter().any(|d| token.starts_with(&format!("shared/{d}")))
+            {
                 why = Some("names the developers' shared/ folder, which a clone does not have");
             }
             let whole: String = chars[start..i].iter().collect();
@@ -225,7 +226,8 @@ fn outside_paths(file: &str, text: &str) -> Vec<OutsidePath> {
 #[test]
 fn the_path_scanner_finds_paths_outside_the_repository() {
     let up3 = "../".repeat(3);
-    let bad = format!("let d = concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/{up3}shared/reference/x\");");
+    // Spelled in two pieces so that this file does not name the folder itself.
+    let bad = format!("let d = concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/{up3}{}reference/x\");", "shared/");
     assert_eq!(outside_paths("crates/a/tests/t.rs", &bad).len(), 1, "{bad}");
     let climbs = format!("see {}elsewhere/file", "../".repeat(4));
     assert_eq!(outside_paths("crates/a/tests/t.rs", &climbs).len(), 1);

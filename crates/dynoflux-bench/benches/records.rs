@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use dynoflux_bench::record::{Machine, RunOutcome, RunRecord, RunStats, SCHEMA, run_id};
+use dynoflux_bench::record::{Machine, Provenance, RunOutcome, RunRecord, RunResult, RunSpec, RunStats, run_id};
 use dynoflux_bench::summary::summarize;
 
 fn records(scenarios: usize, planners: usize, seeds: u64) -> Vec<RunRecord> {
@@ -17,8 +17,7 @@ fn records(scenarios: usize, planners: usize, seeds: u64) -> Vec<RunRecord> {
                 let (scenario, config) = (format!("robot/env{s}"), format!("planner{p}"));
                 let solved = !(seed + s as u64 + p as u64).is_multiple_of(3);
                 let c = 10.0 + (seed as f64 * 0.37 + s as f64) % 5.0;
-                out.push(RunRecord {
-                    schema: SCHEMA.into(),
+                let spec = RunSpec {
                     experiment: "bench".into(),
                     index: out.len() as u64,
                     run_id: run_id(&scenario, &config, seed),
@@ -37,6 +36,8 @@ fn records(scenarios: usize, planners: usize, seeds: u64) -> Vec<RunRecord> {
                     time_limit: 180.0,
                     iteration_limit: None,
                     stop_at_first_solution: false,
+                };
+                let result = RunResult {
                     outcome: if solved { RunOutcome::Solved } else { RunOutcome::NoSolution },
                     error: None,
                     t_first: solved.then_some(1.0 + seed as f64 * 0.1),
@@ -46,11 +47,13 @@ fn records(scenarios: usize, planners: usize, seeds: u64) -> Vec<RunRecord> {
                     stats: Some(RunStats::default()),
                     wall_time: 180.0,
                     setup_time: Some(0.3),
+                };
+                let provenance = Provenance {
                     git_rev: "abc".into(),
                     machine: Machine { cpu: "cpu".into(), cores: 2 },
                     started_unix: 1_700_000_000,
-                    trajectory: solved.then(|| "trajectories/x.json".to_owned()),
-                });
+                };
+                out.push(RunRecord::assemble(spec, result, provenance));
             }
         }
     }
@@ -61,7 +64,7 @@ fn bench(c: &mut Criterion) {
     let paper = records(25, 4, 20);
     let lines: Vec<String> = paper.iter().map(RunRecord::to_json_line).collect();
     c.bench_function("parse 2000 records", |b| {
-        b.iter(|| lines.iter().map(|l| RunRecord::from_json_line(l).unwrap().seed).sum::<u64>())
+        b.iter(|| lines.iter().map(|l| RunRecord::from_json_line(l).unwrap().spec.seed).sum::<u64>())
     });
     c.bench_function("summarize 2000 records", |b| b.iter(|| summarize(&paper).markdown().len()));
     let sweep = records(25, 20, 20);

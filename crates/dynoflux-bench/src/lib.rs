@@ -14,13 +14,14 @@
 //! - `select`, `primitive_files`, `registry`: finding scenario files by glob,
 //!   choosing primitive files, making planners by name.
 //! - `matrix`: [`resolve`] an experiment file into an [`Experiment`] and its
-//!   [`RunPlan`]s in matrix order; [`Shard`].
+//!   [`RunPlan`]s (the records' [`RunSpec`]) in matrix order; [`Shard`].
 //! - `worker`: [`execute`] one run in this process ([`WorkerRequest`] in,
 //!   [`RunResult`] out).
 //! - `runner`: [`run_experiment`], the parent that keeps worker processes
 //!   busy, kills hung runs and appends records.
-//! - `record`, `store`: [`RunRecord`] and its rules; reading (with repair),
-//!   appending and [`merge`]-ing records files.
+//! - `record`, `store`: [`RunRecord`] and its rules (the shared schema of
+//!   the `dynoflux-records` crate, which the report reads too); reading
+//!   (with repair), appending and [`merge`]-ing records files.
 //! - `summary`: [`summarize`] records into the terminal table.
 //! - `witness`: [`update_witnesses`] and the calibration check.
 //! - `test_planners`: planners for testing the harness (`test-*`, only when
@@ -49,9 +50,9 @@ pub mod worker;
 pub use error::BenchError;
 pub use matrix::{Experiment, ResolveOptions, RunPlan, Shard, resolve};
 pub use profile::{ExperimentFile, Overrides};
-pub use record::{RunOutcome, RunRecord, SCHEMA};
+pub use record::{RunOutcome, RunRecord, RunResult, RunSpec, SCHEMA};
 pub use runner::{Grace, RunnerOptions, RunnerReport, run_experiment};
 pub use store::{ReadMode, merge, read_records};
 pub use summary::{Summary, summarize};
 pub use witness::update_witnesses;
-pub use worker::{RunResult, WorkerRequest, execute};
+pub use worker::{WorkerRequest, execute};

@@ -20,12 +20,12 @@ use std::str::FromStr;
 use dynoflux_dynamics::RobotKind;
 use dynoflux_primitives::GeneratorKind;
 use dynoflux_scenario::Scenario;
-use serde::{Deserialize, Serialize};
 
 use crate::error::BenchError;
 use crate::primitive_files::{PrimitiveRequest, PrimitiveUse, resolve_primitives};
 use crate::profile::{ExperimentFile, GRID_PRIMITIVE_COUNT, GRID_PRIMITIVE_KIND, GridValue};
-use crate::record::{TagValue, run_id};
+pub use crate::record::trajectory_file;
+use crate::record::{RunSpec, TagValue, run_id};
 use crate::registry;
 use crate::select::select_files;
 
@@ -91,50 +91,10 @@ pub struct Experiment {
     pub sweep: bool,
 }
 
-/// Everything a worker needs to make one run, and the record's static fields.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunPlan {
-    /// Experiment name.
-    pub experiment: String,
-    /// Matrix index.
-    pub index: u64,
-    /// `scenario|config|seed`.
-    pub run_id: String,
-    /// Scenario name.
-    pub scenario: String,
-    /// Scenario file relative to the root.
-    pub scenario_file: String,
-    /// Its source hash at planning time (the worker checks it).
-    pub scenario_hash: String,
-    /// Robot name.
-    pub robot: String,
-    /// Planner name.
-    pub planner: String,
-    /// Configuration label.
-    pub config: String,
-    /// Every parameter value.
-    pub params: BTreeMap<String, f64>,
-    /// Swept values.
-    pub tags: BTreeMap<String, TagValue>,
-    /// Primitive file relative to the root.
-    pub primitives: String,
-    /// Primitives used.
-    pub primitive_count: u64,
-    /// Their content hash at planning time (the worker checks it).
-    pub primitives_hash: String,
-    /// Seed index.
-    pub seed: u64,
-    /// Wall-clock limit [s].
-    pub time_limit: f64,
-    /// Iteration limit.
-    pub iteration_limit: Option<u64>,
-    /// End the run at its first solution.
-    #[serde(default)]
-    pub stop_at_first_solution: bool,
-    /// Where the best trajectory goes, relative to the output folder.
-    pub trajectory: String,
-}
+/// Everything a worker needs to make one run: the record's fixed part (the
+/// shared [`RunSpec`]). The worker saves the best trajectory at
+/// [`RunSpec::trajectory_file`], below the output folder.
+pub type RunPlan = RunSpec;
 
 /// `--shard k/N`: the runs whose matrix index `i` has `i % N == k - 1`
 /// (`k` from 1 to `N`, as Slurm array indices usually are).
@@ -385,7 +345,6 @@ impl Experiment {
                     out.push(RunPlan {
                         experiment: self.name.clone(),
                         index: out.len() as u64,
-                        trajectory: trajectory_file(&id),
                         run_id: id,
                         scenario: s.name.clone(),
                         scenario_file: s.file.clone(),
@@ -418,16 +377,6 @@ impl Experiment {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
-}
-
-/// `trajectories/<run id, file-safe>-<hash>.json`: the characters outside
-/// `[A-Za-z0-9._=-]` become `_`, and a hash of the run id keeps distinct ids
-/// distinct.
-pub fn trajectory_file(run_id: &str) -> String {
-    let safe: String =
-        run_id.chars().map(|c| if c.is_ascii_alphanumeric() || "._=-".contains(c) { c } else { '_' }).collect();
-    let hash = &dynoflux_scenario::fnv1a64_hex(run_id.as_bytes())[..8];
-    format!("trajectories/{safe}-{hash}.json")
 }
 
 #[cfg(test)]

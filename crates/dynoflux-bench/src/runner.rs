@@ -33,9 +33,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::error::BenchError;
 use crate::matrix::{Experiment, RunPlan, Shard};
 use crate::provenance::{git_rev, machine, unix_now};
-use crate::record::{Machine, RunOutcome, RunRecord, SCHEMA};
+use crate::record::{Machine, Provenance, RunOutcome, RunRecord, RunResult};
 use crate::store::{ReadMode, RecordWriter, RecordsLock, read_records, write_records_atomically};
-use crate::worker::{RunResult, WorkerRequest};
+use crate::worker::WorkerRequest;
 
 /// When a run that does not end is killed: at `factor * time_limit + extra`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -120,9 +120,9 @@ pub fn run_experiment(experiment: &Experiment, opts: &RunnerOptions) -> Result<R
     let mut loaded = read_records(&opts.records, ReadMode::Repair)?;
     report.notes.append(&mut loaded.notes);
     let mut existing = loaded.records;
-    if opts.retry_errors && existing.iter().any(|r| r.outcome == RunOutcome::Error) {
+    if opts.retry_errors && existing.iter().any(|r| r.result.outcome == RunOutcome::Error) {
         let before = existing.len();
-        existing.retain(|r| r.outcome != RunOutcome::Error);
+        existing.retain(|r| r.result.outcome != RunOutcome::Error);
         write_records_atomically(&opts.records, &existing)?;
         report.notes.push(format!("removed {} error records to run them again", before - existing.len()));
     }
@@ -133,7 +133,7 @@ pub fn run_experiment(experiment: &Experiment, opts: &RunnerOptions) -> Result<R
     let plans: Vec<RunPlan> =
         experiment.plans().into_iter().filter(|p| opts.shard.is_none_or(|s| s.contains(p.index))).collect();
     report.planned = plans.len();
-    let done: HashSet<&str> = existing.iter().map(|r| r.run_id.as_str()).collect();
+    let done: HashSet<&str> = existing.iter().map(|r| r.spec.run_id.as_str()).collect();
     let todo: Vec<RunPlan> = plans.iter().filter(|p| !done.contains(p.run_id.as_str())).cloned().collect();
     report.skipped = plans.len() - todo.len();
 
@@ -179,7 +179,7 @@ pub fn run_experiment(experiment: &Experiment, opts: &RunnerOptions) -> Result<R
             }
             report.ran += 1;
             report.solved += usize::from(record.solved());
-            report.errors += usize::from(record.outcome == RunOutcome::Error);
+            report.errors += usize::from(record.result.outcome == RunOutcome::Error);
             if let Err(e) = writer.append(&record) {
                 // Stop handing out runs; the ones in flight finish unrecorded.
                 next.store(usize::MAX / 2, Ordering::SeqCst);
@@ -203,7 +203,8 @@ pub fn run_experiment(experiment: &Experiment, opts: &RunnerOptions) -> Result<R
 /// version of the scenario file.
 fn check_compatible(existing: &[RunRecord], exp: &Experiment, path: &Path) -> Result<(), BenchError> {
     let fresh = "use another --experiment (or --out) to keep the runs comparable";
-    for r in existing {
+    for record in existing {
+        let r = &record.spec;
         let config = exp.configs.iter().find(|c| c.label == r.config);
         let scenario = exp.scenarios.iter().find(|s| s.name == r.scenario);
         let primitives = config.zip(scenario).and_then(|(c, s)| c.primitives.get(&s.robot));
@@ -238,53 +239,12 @@ fn check_compatible(existing: &[RunRecord], exp: &Experiment, path: &Path) -> Re
     Ok(())
 }
 
-/// The record of `plan` with the worker's `result`; a result that breaks the
-/// record rules (a worker bug) becomes an error record saying so.
+/// The record of `plan` with the worker's `result` ([`RunRecord::assemble`]:
+/// a result that breaks the record rules, a worker bug, becomes an error
+/// record saying so).
 pub fn assemble(plan: &RunPlan, result: RunResult, git_rev: &str, machine: &Machine, started_unix: u64) -> RunRecord {
-    let build = |r: RunResult| RunRecord {
-        schema: SCHEMA.into(),
-        experiment: plan.experiment.clone(),
-        index: plan.index,
-        run_id: plan.run_id.clone(),
-        scenario: plan.scenario.clone(),
-        scenario_file: plan.scenario_file.clone(),
-        scenario_hash: plan.scenario_hash.clone(),
-        robot: plan.robot.clone(),
-        planner: plan.planner.clone(),
-        config: plan.config.clone(),
-        params: plan.params.clone(),
-        tags: plan.tags.clone(),
-        primitives: plan.primitives.clone(),
-        primitive_count: plan.primitive_count,
-        primitives_hash: plan.primitives_hash.clone(),
-        seed: plan.seed,
-        time_limit: plan.time_limit,
-        iteration_limit: plan.iteration_limit,
-        stop_at_first_solution: plan.stop_at_first_solution,
-        outcome: r.outcome,
-        error: r.error,
-        t_first: r.t_first,
-        cost_first: r.cost_first,
-        cost_best: r.cost_best,
-        trace: r.trace,
-        stats: r.stats,
-        wall_time: if r.wall_time.is_finite() { r.wall_time } else { 0.0 },
-        setup_time: r.setup_time,
-        git_rev: git_rev.to_owned(),
-        machine: machine.clone(),
-        started_unix,
-        trajectory: r.trajectory,
-    };
-    let wall = result.wall_time;
-    let record = build(result);
-    match record.validate() {
-        Ok(()) => record,
-        Err(e) => build(RunResult::error(
-            format!("the worker's result breaks the record rules: {e}"),
-            if wall.is_finite() { wall } else { 0.0 },
-            None,
-        )),
-    }
+    let provenance = Provenance { git_rev: git_rev.to_owned(), machine: machine.clone(), started_unix };
+    RunRecord::assemble(plan.clone(), result, provenance)
 }
 
 /// Bytes of a child's stderr kept for the error message.
@@ -443,7 +403,8 @@ impl Progress {
         ));
     }
 
-    fn finished(&self, r: &RunRecord, report: &RunnerReport) {
+    fn finished(&self, record: &RunRecord, report: &RunnerReport) {
+        let (spec, r) = (&record.spec, &record.result);
         let what = match r.outcome {
             RunOutcome::Solved => format!(
                 "solved, t_1 {:.2} s, c {:.2} s",
@@ -459,10 +420,10 @@ impl Progress {
                 let errors = if report.errors > 0 { format!(", {} errors", report.errors) } else { String::new() };
                 b.set_message(format!("{} solved{errors}", report.solved));
                 if r.outcome == RunOutcome::Error {
-                    b.println(format!("{}: {what}", r.run_id));
+                    b.println(format!("{}: {what}", spec.run_id));
                 }
             }
-            None => self.line(&format!("[{}/{}] {}: {what}", report.ran, self.total, r.run_id)),
+            None => self.line(&format!("[{}/{}] {}: {what}", report.ran, self.total, spec.run_id)),
         }
     }
 

@@ -54,7 +54,7 @@ pub fn read_records(path: &Path, mode: ReadMode) -> Result<Loaded, BenchError> {
             continue;
         }
         let parsed = std::str::from_utf8(raw)
-            .map_err(|e| crate::record::RecordRuleError(format!("not UTF-8: {e}")))
+            .map_err(|e| crate::record::RecordRuleError::new("", format!("not UTF-8: {e}")))
             .and_then(RunRecord::from_json_line);
         match parsed {
             Ok(r) => out.records.push(r),
@@ -66,7 +66,7 @@ pub fn read_records(path: &Path, mode: ReadMode) -> Result<Loaded, BenchError> {
                     i + 1
                 ));
             }
-            Err(e) => return Err(BenchError::Records { path: path.to_owned(), line: i + 1, reason: e.0 }),
+            Err(e) => return Err(BenchError::Records { path: path.to_owned(), line: i + 1, reason: e.reason }),
         }
     }
     let needs_rewrite = partial_last || !ends_with_newline;
@@ -84,24 +84,14 @@ pub fn read_records(path: &Path, mode: ReadMode) -> Result<Loaded, BenchError> {
 }
 
 /// Writes `records` as a whole new file: a temporary file beside `path`,
-/// synced, then renamed over it.
+/// synced, then renamed over it (`dynoflux_records::write_atomic`).
 pub fn write_records_atomically(path: &Path, records: &[RunRecord]) -> Result<(), BenchError> {
     let mut text = String::new();
     for r in records {
         text.push_str(&r.to_json_line());
         text.push('\n');
     }
-    let tmp = sibling(path, ".tmp");
-    let result = (|| {
-        let mut f = File::create(&tmp).map_err(|e| BenchError::io(&tmp, "cannot create", e))?;
-        f.write_all(text.as_bytes()).map_err(|e| BenchError::io(&tmp, "cannot write", e))?;
-        f.sync_all().map_err(|e| BenchError::io(&tmp, "cannot sync", e))?;
-        std::fs::rename(&tmp, path).map_err(|e| BenchError::io(path, "cannot rename the temporary file over", e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    dynoflux_records::write_atomic(path, text.as_bytes()).map_err(|e| BenchError::io(path, "cannot write", e))
 }
 
 /// The exclusive right to run an experiment into a records file: an
@@ -214,7 +204,7 @@ pub fn merge(inputs: &[PathBuf], output: &Path) -> Result<MergeReport, BenchErro
             if let Some(t) = &r.trajectory {
                 r.trajectory = Some(rebase(&in_dir, t, &out_dir));
             }
-            let key = (r.experiment.clone(), r.run_id.clone());
+            let key = (r.spec.experiment.clone(), r.spec.run_id.clone());
             match slot.get(&key) {
                 None => {
                     slot.insert(key, merged.len());
@@ -222,7 +212,7 @@ pub fn merge(inputs: &[PathBuf], output: &Path) -> Result<MergeReport, BenchErro
                 }
                 Some(&i) => {
                     report.duplicates += 1;
-                    if merged[i].outcome == RunOutcome::Error && r.outcome != RunOutcome::Error {
+                    if merged[i].result.outcome == RunOutcome::Error && r.result.outcome != RunOutcome::Error {
                         merged[i] = r;
                     }
                 }
@@ -232,11 +222,11 @@ pub fn merge(inputs: &[PathBuf], output: &Path) -> Result<MergeReport, BenchErro
     let mut experiments: Vec<String> = Vec::new();
     let mut seen = HashSet::new();
     for r in &merged {
-        if seen.insert(r.experiment.clone()) {
-            experiments.push(r.experiment.clone());
+        if seen.insert(r.spec.experiment.clone()) {
+            experiments.push(r.spec.experiment.clone());
         }
     }
-    merged.sort_by_key(|r| (experiments.iter().position(|e| *e == r.experiment), r.index));
+    merged.sort_by_key(|r| (experiments.iter().position(|e| *e == r.spec.experiment), r.spec.index));
     write_records_atomically(output, &merged)?;
     report.written = merged.len();
     Ok(report)
@@ -288,12 +278,6 @@ fn normalize(p: &Path) -> PathBuf {
     out
 }
 
-/// `dir/.name<suffix><pid>`: a temporary file beside `path`.
-fn sibling(path: &Path, suffix: &str) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "records".into());
-    path.with_file_name(format!(".{name}{suffix}{}", std::process::id()))
-}
-
 /// A backup name that does not exist yet: `name.bak`, `name.bak2`, ...
 fn backup_path(path: &Path) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "records".into());
@@ -307,7 +291,7 @@ fn backup_path(path: &Path) -> PathBuf {
 mod tests {
     use super::*;
     use crate::record::tests::solved_record;
-    use crate::record::{RunOutcome, run_id};
+    use crate::record::{RunOutcome, RunResult, run_id};
 
     fn temp_dir(name: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!("dynoflux-store-{name}-{}", std::process::id()));
@@ -318,9 +302,9 @@ mod tests {
 
     fn record(seed: u64) -> RunRecord {
         let mut r = solved_record();
-        r.seed = seed;
-        r.index = seed;
-        r.run_id = run_id(&r.scenario, &r.config, seed);
+        r.spec.seed = seed;
+        r.spec.index = seed;
+        r.spec.run_id = run_id(&r.spec.scenario, &r.spec.config, seed);
         r
     }
 
@@ -390,17 +374,16 @@ mod tests {
         std::fs::create_dir_all(dir.join("a")).unwrap();
         let (a, b) = (dir.join("a/shard1.jsonl"), dir.join("shard2.jsonl"));
         let mut failed = record(1);
-        failed.outcome = RunOutcome::Error;
-        failed.error = Some("killed".into());
-        (failed.t_first, failed.cost_first, failed.cost_best, failed.trajectory) = (None, None, None, None);
+        failed.result = RunResult::error("killed", 1.0, None);
+        failed.trajectory = None;
         write_records_atomically(&a, &[record(2), failed, record(0)]).unwrap();
         write_records_atomically(&b, &[record(1), record(0)]).unwrap();
         let out = dir.join("merged.jsonl");
         let report = merge(&[a, b], &out).unwrap();
         assert_eq!((report.written, report.duplicates), (3, 2));
         let merged = read_records(&out, ReadMode::Tolerant).unwrap().records;
-        assert_eq!(merged.iter().map(|r| r.seed).collect::<Vec<_>>(), vec![0, 1, 2]);
-        assert!(merged.iter().all(|r| r.outcome == RunOutcome::Solved));
+        assert_eq!(merged.iter().map(|r| r.spec.seed).collect::<Vec<_>>(), vec![0, 1, 2]);
+        assert!(merged.iter().all(|r| r.result.outcome == RunOutcome::Solved));
         assert_eq!(merged[0].trajectory.as_deref(), Some("a/trajectories/x.json"));
         assert_eq!(merged[1].trajectory.as_deref(), Some("trajectories/x.json"));
         std::fs::remove_dir_all(&dir).unwrap();

@@ -8,7 +8,8 @@
 //! median and inter-quartile range. Failed runs add nothing to t_1 and c
 //! (never a zero). Medians of an even count are the mean of the two middle
 //! values; quartiles interpolate linearly between order statistics (the
-//! "type 7" definition that numpy and R use by default).
+//! "type 7" definition that numpy and R use by default; the statistics are
+//! `dynoflux_records::stats`, the same as the report's).
 //!
 //! If a run id occurs more than once (records of a retried run), the last
 //! record counts. When runs stopped at their first solution
@@ -20,63 +21,12 @@ use std::fmt::Write as _;
 
 use crate::record::RunRecord;
 
-/// The z value of a two-sided 95 % interval.
-pub const Z_95: f64 = 1.959_963_984_540_054;
-
-/// Mean, median and quartiles of a sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Spread {
-    /// Number of values.
-    pub count: usize,
-    /// Arithmetic mean.
-    pub mean: f64,
-    /// Median.
-    pub median: f64,
-    /// First quartile (type 7).
-    pub q1: f64,
-    /// Third quartile (type 7).
-    pub q3: f64,
-}
-
-impl Spread {
-    /// The statistics of `values` (`None` when empty).
-    pub fn of(values: &[f64]) -> Option<Spread> {
-        if values.is_empty() {
-            return None;
-        }
-        let mut v = values.to_vec();
-        v.sort_by(f64::total_cmp);
-        let mean = v.iter().sum::<f64>() / v.len() as f64;
-        Some(Spread { count: v.len(), mean, median: quantile(&v, 0.5), q1: quantile(&v, 0.25), q3: quantile(&v, 0.75) })
-    }
-
-    /// Inter-quartile range `q3 - q1`.
-    pub fn iqr(&self) -> f64 {
-        self.q3 - self.q1
-    }
-}
-
-/// The `p`-quantile of sorted values, linear interpolation between order
-/// statistics at position `p * (n - 1)` (type 7).
-pub fn quantile(sorted: &[f64], p: f64) -> f64 {
-    let h = p * (sorted.len() - 1) as f64;
-    let lo = h.floor() as usize;
-    let hi = (lo + 1).min(sorted.len() - 1);
-    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
-}
+pub use dynoflux_records::stats::{Spread, Z_95};
 
 /// The Wilson score interval of `k` successes in `n` trials at `z`
-/// (`(0, 1)` for `n = 0`).
-pub fn wilson(k: usize, n: usize, z: f64) -> (f64, f64) {
-    if n == 0 {
-        return (0.0, 1.0);
-    }
-    let (k, n) = (k as f64, n as f64);
-    let p = k / n;
-    let z2 = z * z;
-    let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
-    let half = z / (1.0 + z2 / n) * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
-    ((centre - half).max(0.0), (centre + half).min(1.0))
+/// (`(0, 1)` for `n = 0`): `dynoflux_records::stats::wilson_interval`.
+fn wilson(k: usize, n: usize, z: f64) -> (f64, f64) {
+    dynoflux_records::stats::wilson_interval(k as u64, n as u64, z).unwrap_or((0.0, 1.0))
 }
 
 /// The aggregate of one (scenario, configuration) cell.
@@ -134,13 +84,13 @@ pub fn summarize(records: &[RunRecord]) -> Summary {
     // The last record of each run id wins.
     let mut latest: HashMap<(&str, &str), usize> = HashMap::new();
     for (i, r) in records.iter().enumerate() {
-        latest.insert((&r.experiment, &r.run_id), i);
+        latest.insert((&r.spec.experiment, &r.spec.run_id), i);
     }
     let mut kept: Vec<&RunRecord> = latest.values().map(|&i| &records[i]).collect();
-    kept.sort_by_key(|r| r.index);
+    kept.sort_by_key(|r| r.spec.index);
     let mut scenarios: Vec<String> = Vec::new();
     let mut configs: Vec<String> = Vec::new();
-    for r in &kept {
+    for r in kept.iter().map(|r| &r.spec) {
         if !scenarios.contains(&r.scenario) {
             scenarios.push(r.scenario.clone());
         }
@@ -150,21 +100,21 @@ pub fn summarize(records: &[RunRecord]) -> Summary {
     }
     let mut groups: HashMap<(&str, &str), Vec<&RunRecord>> = HashMap::new();
     for r in &kept {
-        groups.entry((&r.scenario, &r.config)).or_default().push(r);
+        groups.entry((&r.spec.scenario, &r.spec.config)).or_default().push(r);
     }
     let cells = scenarios
         .iter()
         .map(|s| configs.iter().map(|c| groups.get(&(s.as_str(), c.as_str())).map(|g| cell(g))).collect())
         .collect();
-    let first_solution_runs = kept.iter().filter(|r| r.stop_at_first_solution).count();
+    let first_solution_runs = kept.iter().filter(|r| r.spec.stop_at_first_solution).count();
     Summary { scenarios, configs, cells, first_solution_runs }
 }
 
 fn cell(group: &[&RunRecord]) -> Cell {
     let solved: Vec<&&RunRecord> = group.iter().filter(|r| r.solved()).collect();
-    let t: Vec<f64> = solved.iter().filter_map(|r| r.t_first).collect();
-    let c: Vec<f64> = solved.iter().filter_map(|r| r.cost_best).collect();
-    let errors = group.iter().filter(|r| r.outcome == crate::record::RunOutcome::Error).count();
+    let t: Vec<f64> = solved.iter().filter_map(|r| r.result.t_first).collect();
+    let c: Vec<f64> = solved.iter().filter_map(|r| r.result.cost_best).collect();
+    let errors = group.iter().filter(|r| r.result.outcome == crate::record::RunOutcome::Error).count();
     Cell {
         runs: group.len(),
         successes: solved.len(),
@@ -357,30 +307,6 @@ fn markdown_table(rows: &[Vec<String>]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn quantiles_follow_type_7() {
-        let v = [1.0, 2.0, 4.0, 8.0];
-        assert_eq!(quantile(&v, 0.5), 3.0);
-        assert_eq!(quantile(&v, 0.25), 1.75);
-        assert_eq!(quantile(&v, 0.75), 5.0);
-        assert_eq!(quantile(&[7.0], 0.25), 7.0);
-        let s = Spread::of(&[8.0, 1.0, 4.0, 2.0]).unwrap();
-        assert_eq!((s.mean, s.median, s.iqr()), (3.75, 3.0, 3.25));
-    }
-
-    #[test]
-    fn wilson_matches_the_textbook_formula() {
-        // k = 0, n = 10: upper end z^2 / (n + z^2).
-        let (lo, hi) = wilson(0, 10, Z_95);
-        assert_eq!(lo, 0.0);
-        assert!((hi - Z_95 * Z_95 / (10.0 + Z_95 * Z_95)).abs() < 1e-12);
-        // Symmetry: the interval of n - k mirrors that of k.
-        let (a, b) = wilson(3, 10, Z_95);
-        let (c, d) = wilson(7, 10, Z_95);
-        assert!((a - (1.0 - d)).abs() < 1e-12 && (b - (1.0 - c)).abs() < 1e-12);
-        assert_eq!(wilson(0, 0, Z_95), (0.0, 1.0));
-    }
 
     #[test]
     fn numbers_keep_three_significant_digits() {

@@ -117,11 +117,11 @@ pub fn update_witnesses(root: &Path, records_files: &[PathBuf]) -> Result<Witnes
         report.notes.extend(loaded.notes);
         let base = parent_dir(f);
         for r in loaded.records {
-            if !order.contains(&r.scenario_file) {
-                order.push(r.scenario_file.clone());
+            if !order.contains(&r.spec.scenario_file) {
+                order.push(r.spec.scenario_file.clone());
             }
             if let Some(c) = candidate(&r, &base) {
-                by_file.entry(r.scenario_file.clone()).or_default().push(c);
+                by_file.entry(r.spec.scenario_file.clone()).or_default().push(c);
             }
         }
     }
@@ -188,7 +188,7 @@ pub fn update_witnesses(root: &Path, records_files: &[PathBuf]) -> Result<Witnes
 }
 
 fn candidate(r: &RunRecord, base: &Path) -> Option<(f64, PathBuf, String)> {
-    let cost = r.cost_best.filter(|_| r.solved())?;
+    let cost = r.result.cost_best.filter(|_| r.solved())?;
     let t = r.trajectory.as_ref()?;
-    Some((cost, base.join(t), r.run_id.clone()))
+    Some((cost, base.join(t), r.spec.run_id.clone()))
 }

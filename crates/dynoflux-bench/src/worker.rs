@@ -28,7 +28,7 @@ use rand_chacha::rand_core::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 use crate::matrix::RunPlan;
-use crate::record::{RunOutcome, RunStats};
+use crate::record::{RunOutcome, RunResult, run_stats};
 use crate::registry;
 
 /// What the parent sends a worker.
@@ -43,50 +43,6 @@ pub struct WorkerRequest {
     pub out_dir: PathBuf,
     /// Offer the test planners.
     pub test_planners: bool,
-}
-
-/// What a worker sends back: the run's outcome and measurements.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RunResult {
-    /// How the run ended.
-    pub outcome: RunOutcome,
-    /// Error message (outcome `error` only).
-    pub error: Option<String>,
-    /// t_1 [s].
-    pub t_first: Option<f64>,
-    /// First cost [s].
-    pub cost_first: Option<f64>,
-    /// Best cost [s].
-    pub cost_best: Option<f64>,
-    /// `(t [s], best cost [s])` per improvement.
-    pub trace: Vec<(f64, f64)>,
-    /// Counters (null if the planner did not return).
-    pub stats: Option<RunStats>,
-    /// Wall time of `solve` [s] (or until the failure).
-    pub wall_time: f64,
-    /// Loading and indexing time [s].
-    pub setup_time: Option<f64>,
-    /// The saved best trajectory, relative to the output folder.
-    pub trajectory: Option<String>,
-}
-
-impl RunResult {
-    /// An error result.
-    pub fn error(message: impl Into<String>, wall_time: f64, setup_time: Option<f64>) -> RunResult {
-        RunResult {
-            outcome: RunOutcome::Error,
-            error: Some(message.into()),
-            t_first: None,
-            cost_first: None,
-            cost_best: None,
-            trace: Vec::new(),
-            stats: None,
-            wall_time,
-            setup_time,
-            trajectory: None,
-        }
-    }
 }
 
 /// Makes the run of `request` in this process (see the module docs).
@@ -145,7 +101,7 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
     let outcome = planner.solve(&problem, &termination, &mut rng);
     let wall_time = since(solve_started);
 
-    let stats = RunStats::from(&outcome.stats);
+    let stats = run_stats(&outcome.stats);
     // With `stop_at_first_solution`, the run ends at its first solution:
     // anything a planner reports after it does not count either.
     let keep = if plan.stop_at_first_solution { 1 } else { usize::MAX };
@@ -163,7 +119,6 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
         stats: Some(stats),
         wall_time,
         setup_time,
-        trajectory: None,
     };
     let unsolved = match outcome.status {
         Status::InvalidStart => Some(RunOutcome::InvalidStart),
@@ -195,7 +150,7 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
         let msg = format!("the planner reported a zero-length solution (cost {})", best.cost);
         return RunResult { error: Some(msg), outcome: RunOutcome::Error, ..base };
     }
-    let file = request.out_dir.join(&plan.trajectory);
+    let file = request.out_dir.join(plan.trajectory_file());
     if let Err(e) = save(&file, &to_trajectory(best)) {
         return RunResult {
             error: Some(format!("cannot save the trajectory: {e}")),
@@ -209,7 +164,6 @@ pub fn execute(request: &WorkerRequest) -> RunResult {
         cost_first: Some(first.cost),
         cost_best: Some(best.cost),
         trace,
-        trajectory: Some(plan.trajectory.clone()),
         ..base
     }
 }

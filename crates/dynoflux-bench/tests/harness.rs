@@ -88,11 +88,14 @@ impl Drop for Fixture {
 }
 
 fn ids(records: &[RunRecord]) -> BTreeSet<String> {
-    records.iter().map(|r| r.run_id.clone()).collect()
+    records.iter().map(|r| r.spec.run_id.clone()).collect()
 }
 
 fn costs(records: &[RunRecord]) -> BTreeMap<String, (RunOutcome, Option<f64>, Option<f64>)> {
-    records.iter().map(|r| (r.run_id.clone(), (r.outcome, r.cost_first, r.cost_best))).collect()
+    records
+        .iter()
+        .map(|r| (r.spec.run_id.clone(), (r.result.outcome, r.result.cost_first, r.result.cost_best)))
+        .collect()
 }
 
 #[test]
@@ -105,27 +108,33 @@ fn a_tiny_matrix_runs_end_to_end() {
     assert_eq!(ids(&records).len(), 8, "no duplicates");
     for r in &records {
         r.validate().unwrap();
-        assert_eq!(r.experiment, "tiny");
-        assert_eq!(r.run_id, format!("{}|{}|{}", r.scenario, r.config, r.seed));
-        assert_eq!((r.primitive_count, r.primitives.as_str()), (20, "primitives/unicycle1/random_20.dfp"));
-        assert_eq!(r.params.get("speed"), Some(&1.0));
-        assert_eq!(r.iteration_limit, Some(400));
-        match r.planner.as_str() {
+        assert_eq!(r.spec.experiment, "tiny");
+        assert_eq!(r.spec.run_id, format!("{}|{}|{}", r.spec.scenario, r.spec.config, r.spec.seed));
+        assert_eq!((r.spec.primitive_count, r.spec.primitives.as_str()), (20, "primitives/unicycle1/random_20.dfp"));
+        assert_eq!(r.spec.params.get("speed"), Some(&1.0));
+        assert_eq!(r.spec.iteration_limit, Some(400));
+        match r.spec.planner.as_str() {
             "test-forward" => {
-                assert_eq!(r.outcome, RunOutcome::Solved, "{r:?}");
-                assert!(r.cost_best.unwrap() < r.cost_first.unwrap(), "the second solution drops the wait");
-                assert_eq!(r.trace.len(), 2);
+                assert_eq!(r.result.outcome, RunOutcome::Solved, "{r:?}");
+                assert!(
+                    r.result.cost_best.unwrap() < r.result.cost_first.unwrap(),
+                    "the second solution drops the wait"
+                );
+                assert_eq!(r.result.trace.len(), 2);
                 let path = fx.root.join("results/tiny").join(r.trajectory.as_ref().unwrap());
                 let traj = Trajectory::load(&path).unwrap();
-                assert!((traj.cost - r.cost_best.unwrap()).abs() < 1e-12);
-                let scenario = Scenario::load(&fx.root.join(&r.scenario_file)).unwrap();
+                assert!((traj.cost - r.result.cost_best.unwrap()).abs() < 1e-12);
+                let scenario = Scenario::load(&fx.root.join(&r.spec.scenario_file)).unwrap();
                 assert!(check(&scenario, &traj).is_valid(), "the saved trajectory passes the checker");
-                assert_eq!(traj.provenance.seed, Some(r.seed));
+                assert_eq!(traj.provenance.seed, Some(r.spec.seed));
             }
             "test-none" => {
-                assert_eq!(r.outcome, RunOutcome::NoSolution);
-                assert_eq!((r.t_first, r.cost_first, r.cost_best, &r.trajectory), (None, None, None, &None));
-                assert_eq!(r.stats.as_ref().unwrap().iterations, 400, "stopped by the iteration limit");
+                assert_eq!(r.result.outcome, RunOutcome::NoSolution);
+                assert_eq!(
+                    (r.result.t_first, r.result.cost_first, r.result.cost_best, &r.trajectory),
+                    (None, None, None, &None)
+                );
+                assert_eq!(r.result.stats.as_ref().unwrap().iterations, 400, "stopped by the iteration limit");
             }
             other => panic!("unexpected planner {other}"),
         }
@@ -206,23 +215,24 @@ fn stopping_at_the_first_solution_ends_each_run_there() {
     fx.bench_ok(&["run", "--profile", p, "--experiment", "anytime", "--no-summary"]);
     let stdout = fx.bench_ok(&["run", "--profile", p, "--stop-at-first-solution"]);
     let anytime: BTreeMap<String, RunRecord> =
-        fx.records("results/anytime/records.jsonl").into_iter().map(|r| (r.run_id.clone(), r)).collect();
+        fx.records("results/anytime/records.jsonl").into_iter().map(|r| (r.spec.run_id.clone(), r)).collect();
     let first = fx.records("results/tiny/records.jsonl");
     assert_eq!((first.len(), anytime.len()), (8, 8));
     for r in &first {
-        let a = &anytime[&r.run_id];
-        assert!(r.stop_at_first_solution && !a.stop_at_first_solution, "{r:?}");
-        let (iters, anytime_iters) = (r.stats.as_ref().unwrap().iterations, a.stats.as_ref().unwrap().iterations);
-        match r.planner.as_str() {
+        let a = &anytime[&r.spec.run_id];
+        assert!(r.spec.stop_at_first_solution && !a.spec.stop_at_first_solution, "{r:?}");
+        let (iters, anytime_iters) =
+            (r.result.stats.as_ref().unwrap().iterations, a.result.stats.as_ref().unwrap().iterations);
+        match r.spec.planner.as_str() {
             "test-forward" => {
-                assert_eq!(r.outcome, RunOutcome::Solved);
-                assert_eq!((a.trace.len(), r.trace.len()), (2, 1), "no second solution: {r:?}");
-                assert_eq!(r.cost_best, r.cost_first);
-                assert_eq!(r.cost_first, a.cost_first, "the same first solution");
+                assert_eq!(r.result.outcome, RunOutcome::Solved);
+                assert_eq!((a.result.trace.len(), r.result.trace.len()), (2, 1), "no second solution: {r:?}");
+                assert_eq!(r.result.cost_best, r.result.cost_first);
+                assert_eq!(r.result.cost_first, a.result.cost_first, "the same first solution");
                 assert!(iters < anytime_iters && iters < 400, "{iters} vs {anytime_iters}");
             }
             "test-none" => {
-                assert_eq!(r.outcome, RunOutcome::NoSolution);
+                assert_eq!(r.result.outcome, RunOutcome::NoSolution);
                 assert_eq!((iters, anytime_iters), (400, 400), "no solution: the limits end the run");
             }
             other => panic!("unexpected planner {other}"),
@@ -234,7 +244,7 @@ fn stopping_at_the_first_solution_ends_each_run_there() {
     let keyed = fx.write("keyed.toml", &TINY.replace("jobs = 2\n", "jobs = 2\nstop_at_first_solution = true\n"));
     fx.bench_ok(&["run", "--profile", keyed.to_str().unwrap(), "--experiment", "keyed", "--no-summary"]);
     assert_eq!(costs(&fx.records("results/keyed/records.jsonl")), costs(&first));
-    assert!(fx.records("results/keyed/records.jsonl").iter().all(|r| r.stop_at_first_solution));
+    assert!(fx.records("results/keyed/records.jsonl").iter().all(|r| r.spec.stop_at_first_solution));
 
     // ... and resuming in the other mode is refused like another time limit, not mixed.
     let out = fx.bench(&["run", "--profile", p, "--no-summary"]);
@@ -295,17 +305,17 @@ fn a_panicking_or_hanging_planner_is_an_error_and_the_rest_complete() {
     let records = fx.records("results/tiny/records.jsonl");
     assert_eq!(records.len(), 6);
     for r in &records {
-        match r.planner.as_str() {
-            "test-forward" => assert_eq!(r.outcome, RunOutcome::Solved),
+        match r.spec.planner.as_str() {
+            "test-forward" => assert_eq!(r.result.outcome, RunOutcome::Solved),
             "test-panic" => {
-                assert_eq!(r.outcome, RunOutcome::Error);
-                let e = r.error.as_deref().unwrap();
+                assert_eq!(r.result.outcome, RunOutcome::Error);
+                let e = r.result.error.as_deref().unwrap();
                 assert!(e.contains("worker exited") && e.contains("deliberate panic"), "{e}");
-                assert_eq!((r.stats.as_ref(), r.cost_best), (None, None));
+                assert_eq!((r.result.stats.as_ref(), r.result.cost_best), (None, None));
             }
             "test-hang" => {
-                assert_eq!(r.outcome, RunOutcome::Error);
-                assert!(r.error.as_deref().unwrap().contains("killed after"), "{r:?}");
+                assert_eq!(r.result.outcome, RunOutcome::Error);
+                assert!(r.result.error.as_deref().unwrap().contains("killed after"), "{r:?}");
             }
             other => panic!("unexpected planner {other}"),
         }
@@ -331,8 +341,8 @@ fn the_union_of_shards_equals_the_unsharded_matrix() {
         let file = format!("results/tiny/records-shard{k}of3.jsonl");
         let part = fx.records(&file);
         for r in &part {
-            assert_eq!(r.index % 3, k - 1, "shard {k} runs every third run");
-            assert!(seen.insert(r.run_id.clone()), "shards are disjoint");
+            assert_eq!(r.spec.index % 3, k - 1, "shard {k} runs every third run");
+            assert!(seen.insert(r.spec.run_id.clone()), "shards are disjoint");
         }
         shard_files.push(fx.root.join(file));
     }
@@ -340,7 +350,7 @@ fn the_union_of_shards_equals_the_unsharded_matrix() {
     let out = Command::new(EXE).arg("merge").args(&shard_files).arg("-o").arg(&merged).output().unwrap();
     assert!(out.status.success(), "{out:?}");
     let merged = fx.records("results/tiny/records.jsonl");
-    assert_eq!(merged.iter().map(|r| r.index).collect::<Vec<_>>(), (0..8).collect::<Vec<_>>(), "matrix order");
+    assert_eq!(merged.iter().map(|r| r.spec.index).collect::<Vec<_>>(), (0..8).collect::<Vec<_>>(), "matrix order");
     assert_eq!(costs(&merged), costs(&whole));
     for r in merged.iter().filter(|r| r.solved()) {
         assert!(fx.root.join("results/tiny").join(r.trajectory.as_ref().unwrap()).is_file());
@@ -358,18 +368,18 @@ fn a_sweep_tags_every_record_with_its_grid_point() {
     let stdout = fx.bench_ok(&["sweep", sweep.to_str().unwrap()]);
     let records = fx.records("results/sw/records.jsonl");
     assert_eq!(records.len(), 4);
-    let labels: BTreeSet<&str> = records.iter().map(|r| r.config.as_str()).collect();
+    let labels: BTreeSet<&str> = records.iter().map(|r| r.spec.config.as_str()).collect();
     assert!(labels.contains("test-forward[primitive_count=10,speed=0.5]"), "{labels:?}");
     for r in &records {
-        let speed = r.tags["speed"].to_string().parse::<f64>().unwrap();
-        assert_eq!(r.params["speed"], speed);
-        assert_eq!(r.tags["primitive_count"].to_string(), r.primitive_count.to_string());
-        assert_eq!(r.outcome, RunOutcome::Solved);
+        let speed = r.spec.tags["speed"].to_string().parse::<f64>().unwrap();
+        assert_eq!(r.spec.params["speed"], speed);
+        assert_eq!(r.spec.tags["primitive_count"].to_string(), r.spec.primitive_count.to_string());
+        assert_eq!(r.result.outcome, RunOutcome::Solved);
     }
-    let hashes: BTreeSet<&str> = records.iter().map(|r| r.primitives_hash.as_str()).collect();
+    let hashes: BTreeSet<&str> = records.iter().map(|r| r.spec.primitives_hash.as_str()).collect();
     assert_eq!(hashes.len(), 2, "10 and 20 primitives are different sets");
     // Driving at half speed takes about twice as long.
-    let cost = |label: &str| records.iter().find(|r| r.config == label).unwrap().cost_best.unwrap();
+    let cost = |label: &str| records.iter().find(|r| r.spec.config == label).unwrap().result.cost_best.unwrap();
     assert!(
         cost("test-forward[primitive_count=20,speed=0.5]") > 1.8 * cost("test-forward[primitive_count=20,speed=1]")
     );
@@ -412,8 +422,8 @@ fn witnesses_keep_the_cheapest_checked_solution() {
     let best_fast = fx
         .records("results/tiny/records.jsonl")
         .iter()
-        .filter(|r| r.scenario == "test/line_a")
-        .filter_map(|r| r.cost_best)
+        .filter(|r| r.spec.scenario == "test/line_a")
+        .filter_map(|r| r.result.cost_best)
         .fold(f64::INFINITY, f64::min);
     assert!(best_fast < slow_cost);
 

@@ -93,10 +93,10 @@ fn summary_numbers_match_the_hand_computation() {
 #[test]
 fn the_last_record_of_a_run_counts() {
     let mut rs = records();
-    let mut retry = rs.iter().find(|r| r.run_id == "u/a|p|3").unwrap().clone();
-    assert_eq!(retry.outcome, RunOutcome::NoSolution);
-    retry.outcome = RunOutcome::Solved;
-    (retry.t_first, retry.cost_first, retry.cost_best) = (Some(3.0), Some(9.0), Some(9.0));
+    let mut retry = rs.iter().find(|r| r.spec.run_id == "u/a|p|3").unwrap().clone();
+    assert_eq!(retry.result.outcome, RunOutcome::NoSolution);
+    retry.result.outcome = RunOutcome::Solved;
+    (retry.result.t_first, retry.result.cost_first, retry.result.cost_best) = (Some(3.0), Some(9.0), Some(9.0));
     retry.trajectory = Some("trajectories/x.json".into());
     retry.validate().unwrap();
     rs.push(retry);
@@ -110,15 +110,15 @@ fn the_last_record_of_a_run_counts() {
 fn runs_stopped_at_their_first_solution_are_noted_under_the_table() {
     // The fixture predates the field: its records load as anytime runs.
     let mut rs = records();
-    assert!(rs.iter().all(|r| !r.stop_at_first_solution));
+    assert!(rs.iter().all(|r| !r.spec.stop_at_first_solution));
     let s = summarize(&rs);
     assert_eq!((s.first_solution_runs, s.first_solution_note()), (0, None));
     assert!(!s.markdown().contains("first solution") && !s.long_markdown().contains("first solution"));
 
-    for r in rs.iter_mut().filter(|r| r.scenario == "u/b") {
-        r.stop_at_first_solution = true;
-        r.cost_best = r.cost_first;
-        r.trace.truncate(1);
+    for r in rs.iter_mut().filter(|r| r.spec.scenario == "u/b") {
+        r.spec.stop_at_first_solution = true;
+        r.result.cost_best = r.result.cost_first;
+        r.result.trace.truncate(1);
         r.validate().unwrap();
     }
     let s = summarize(&rs);
@@ -129,7 +129,7 @@ fn runs_stopped_at_their_first_solution_are_noted_under_the_table() {
     assert!(s.long_markdown().ends_with(&format!("\n\n{note}\n")), "{}", s.long_markdown());
 
     for r in &mut rs {
-        r.stop_at_first_solution = true;
+        r.spec.stop_at_first_solution = true;
     }
     assert!(summarize(&rs).markdown().contains("all runs stopped at their first solution"));
 }

@@ -23,7 +23,6 @@
 //! and finiteness. Any failure is a [`PrimitiveError`] naming the file.
 
 use std::fs;
-use std::io::Write;
 use std::path::Path;
 
 use dynoflux_dynamics::{Dynamics, RobotKind};
@@ -43,24 +42,9 @@ const RECORD_HEAD: usize = 12;
 const MAX_STEPS: usize = 1 << 20;
 
 /// FNV-1a, 64 bit, over `bytes` read as little-endian 64-bit words (the
-/// last `len % 8` bytes one by one): `h = (h ^ w) * 0x100000001b3` from the
-/// offset basis `0xcbf29ce484222325`. Each step is a bijection of the running
-/// state, so a change confined to one word (any single flipped byte) always
-/// changes the result; word steps make it eight times faster than bytes.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    const PRIME: u64 = 0x0000_0100_0000_01b3;
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let (words, tail) = bytes.as_chunks::<8>();
-    for w in words {
-        h ^= u64::from_le_bytes(*w);
-        h = h.wrapping_mul(PRIME);
-    }
-    for &b in tail {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(PRIME);
-    }
-    h
-}
+/// last `len % 8` bytes one by one): the word variant of
+/// `dynoflux_records::fnv`, which holds both variants and their tests.
+pub use dynoflux_records::fnv::fnv1a64_words as fnv1a64;
 
 /// The `content_hash` string of a body.
 pub(crate) fn content_hash_string(body: &[u8]) -> String {
@@ -105,28 +89,16 @@ pub(crate) fn encode(set: &PrimitiveSet) -> Vec<u8> {
     out
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same folder,
-/// flushed to disk, then renamed over `path`. An interrupted write leaves at
-/// most a stray temporary file, never a half-written `path`.
+/// Writes `bytes` to `path` atomically (`dynoflux_records::write_atomic`: a
+/// temporary file in the same folder, synced, then renamed over `path`),
+/// creating the folder. An interrupted write leaves at most a stray
+/// temporary file, never a half-written `path`.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PrimitiveError> {
     let io = |e| PrimitiveError::Io { path: path.to_owned(), source: e };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
-        _ => std::path::PathBuf::from("."),
-    };
-    fs::create_dir_all(&dir).map_err(io)?;
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        fs::create_dir_all(dir).map_err(io)?;
     }
-    result.map_err(io)
+    dynoflux_records::write_atomic(path, bytes).map_err(io)
 }
 
 fn truncated(path: &Path, what: &'static str, offset: usize, needed: usize, len: usize) -> PrimitiveError {
@@ -288,30 +260,4 @@ fn decode_body(
         return Err(invalid(path, format!("header total_steps {} but records hold {total_steps}", header.total_steps)));
     }
     Ok((primitives, origins))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::fnv1a64;
-
-    #[test]
-    fn short_inputs_match_standard_fnv1a() {
-        // Below eight bytes the word variant is plain FNV-1a 64.
-        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
-        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
-        assert_eq!(fnv1a64(b"foobar"), 0x8594_4171_f739_67e8);
-    }
-
-    #[test]
-    fn every_single_bit_flip_changes_the_hash() {
-        let data: Vec<u8> = (0..61u8).map(|i| i.wrapping_mul(37)).collect();
-        let h = fnv1a64(&data);
-        for i in 0..data.len() {
-            for bit in 0..8 {
-                let mut d = data.clone();
-                d[i] ^= 1 << bit;
-                assert_ne!(fnv1a64(&d), h, "byte {i} bit {bit}");
-            }
-        }
-    }
 }

@@ -254,20 +254,14 @@ impl fmt::Debug for Scenario {
     }
 }
 
-/// FNV-1a, 64 bit, of `bytes`, as 16 lower-case hex digits.
+/// FNV-1a, 64 bit, of `bytes`, as 16 lower-case hex digits (the byte
+/// variant of `dynoflux_records::fnv`).
 ///
 /// ```
 /// assert_eq!(dynoflux_scenario::fnv1a64_hex(b""), "cbf29ce484222325");
 /// assert_eq!(dynoflux_scenario::fnv1a64_hex(b"a"), "af63dc4c8601ec8c");
 /// ```
-pub fn fnv1a64_hex(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    format!("{h:016x}")
-}
+pub use dynoflux_records::fnv::fnv1a64_hex;
 
 fn names(model: &dyn Dynamics) -> String {
     model.state_names().join(", ")

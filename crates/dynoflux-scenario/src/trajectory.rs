@@ -6,7 +6,6 @@
 //! is held over `[k dt, (k + 1) dt)`. `save` writes atomically (a temporary
 //! file in the same folder, then a rename).
 
-use std::io::Write as _;
 use std::path::Path;
 
 use dynoflux_dynamics::RobotKind;
@@ -233,25 +232,11 @@ impl Trajectory {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
+/// Writes `bytes` to `path` through a temporary file in the same folder and
+/// a rename (`dynoflux_records::write_atomic`).
 pub(crate) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), InputError> {
-    let origin = path.display().to_string();
-    let io = |what: &str, e: std::io::Error| InputError::new(ErrorKind::Io, &origin, "", format!("{what}: {e}"));
-    let file_name = path.file_name().ok_or_else(|| InputError::new(ErrorKind::Io, &origin, "", "not a file path"))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(file_name);
-    tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp).map_err(|e| io("cannot create temporary file", e))?;
-        f.write_all(bytes).map_err(|e| io("cannot write", e))?;
-        f.sync_all().map_err(|e| io("cannot sync", e))?;
-        std::fs::rename(&tmp, path).map_err(|e| io("cannot rename temporary file", e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    dynoflux_records::write_atomic(path, bytes)
+        .map_err(|e| InputError::new(ErrorKind::Io, &path.display().to_string(), "", format!("cannot write: {e}")))
 }
 
 /// Shortest round-trip decimal form of a finite `f64` (valid JSON).
