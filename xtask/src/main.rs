@@ -1,10 +1,12 @@
 //! `cargo xtask`: the one place for repository automation (primitive
-//! generation, benchmarks, sweeps, reports). Each subcommand lives in its own
-//! module; this file only parses the command line and dispatches.
+//! generation, benchmarks, sweeps, reports and their check in a browser).
+//! Each subcommand lives in its own module; this file only parses the
+//! command line and dispatches.
 
 mod bench;
 mod gen_primitives;
 mod report;
+mod report_check;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -27,6 +29,9 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Aggregate run records into Table II (Markdown, LaTeX, CSV), plots, pictures and one HTML page (polars).
     Report(report::ReportArgs),
+    /// Open a report's report.html in headless Chromium: fail on console errors or images that do not
+    /// show, and save a screenshot (PNG).
+    ReportCheck(report_check::ReportCheckArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -36,5 +41,6 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(args) => bench::run(&args),
         Command::Sweep(args) => sweep::run(&args),
         Command::Report(args) => report::run(&args),
+        Command::ReportCheck(args) => report_check::run(&args),
     }
 }
