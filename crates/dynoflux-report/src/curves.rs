@@ -1,30 +1,42 @@
 //! Cost over time and success over time per instance and config, from the
 //! runs' anytime traces.
 //!
-//! A run's best cost is a step function of time: undefined before t_1, then
-//! the lowest cost found so far (its first solution at `t_first`, then the
-//! `trace` improvements). At every time where some run of the config
-//! improves, the curve holds the median and the quartiles (linear
-//! interpolation, [`crate::stats::quantile_linear`]) of the best costs of
-//! the runs solved by then, and the success fraction is the number of runs
-//! with `t_first <= t` over all runs. Both are step functions that hold
-//! their value until the next point, up to the time limit.
+//! A run's best cost is a step function of time: `+inf` before t_1 (no
+//! solution yet), then the lowest cost found so far (its first solution at
+//! `t_first`, then the `trace` improvements), so it never rises. At every
+//! time where some run of the config improves, the curve holds the median
+//! and the quartiles of the best costs of *all* runs of the config, the
+//! unsolved ones counting as `+inf` (linear interpolation,
+//! `dynoflux_records::stats::quantile_sorted`). A quantile of non-increasing
+//! functions is non-increasing, so the curves never rise; they are infinite
+//! (and not drawn) until enough runs are solved: the median once more than
+//! half of the runs have a solution, the third quartile once more than
+//! three quarters (exactly: once the order statistics it interpolates
+//! between are finite).
+//! (Taking the median over the runs solved so far instead would rise each
+//! time an expensive late solution joins cheap early ones.)
+//!
+//! The success fraction is the number of runs with `t_first <= t` over all
+//! runs. Both are step functions that hold their value until the next
+//! point, up to the time limit.
 
 use std::collections::BTreeMap;
 
-use crate::records::RunRecord;
-use crate::stats::quantile_sorted;
+use dynoflux_records::stats::quantile_sorted;
 
-/// The cost statistics at one time among the runs solved by then.
+use crate::records::Run;
+
+/// The best-cost statistics over all runs of a config at one time; `+inf`
+/// while too few runs are solved for the quantile to be finite.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CostPoint {
     /// Time since the run's start [s].
     pub t: f64,
-    /// The median best cost [s].
+    /// The median best cost [s] (unsolved runs as `+inf`).
     pub median: f64,
-    /// The first quartile of the best cost [s].
+    /// The first quartile of the best cost [s] (unsolved runs as `+inf`).
     pub q1: f64,
-    /// The third quartile of the best cost [s].
+    /// The third quartile of the best cost [s] (unsolved runs as `+inf`).
     pub q3: f64,
     /// How many runs were solved by `t`.
     pub solved: u32,
@@ -39,7 +51,8 @@ pub struct ConfigCurves {
     pub runs: u32,
     /// `(t [s], fraction of runs solved by t)`, one point per first solution, in time order.
     pub success: Vec<(f64, f64)>,
-    /// The cost statistics at every improvement time, in time order.
+    /// The cost statistics at every improvement time, in time order (each
+    /// statistic non-increasing in time).
     pub cost: Vec<CostPoint>,
 }
 
@@ -55,19 +68,19 @@ pub struct InstanceCurves {
 }
 
 /// The curves of every instance, in scenario order, configs in `config_order`.
-pub fn instance_curves(records: &[RunRecord], config_order: &[String]) -> Vec<InstanceCurves> {
-    let mut by_scenario: BTreeMap<&str, Vec<&RunRecord>> = BTreeMap::new();
+pub fn instance_curves(records: &[Run], config_order: &[String]) -> Vec<InstanceCurves> {
+    let mut by_scenario: BTreeMap<&str, Vec<&Run>> = BTreeMap::new();
     for record in records {
-        by_scenario.entry(&record.scenario).or_default().push(record);
+        by_scenario.entry(&record.spec().scenario).or_default().push(record);
     }
     by_scenario
         .into_iter()
         .map(|(scenario, runs)| {
-            let time_limit = runs.iter().map(|r| r.time_limit).fold(0.0, f64::max);
+            let time_limit = runs.iter().map(|r| r.spec().time_limit).fold(0.0, f64::max);
             let configs = config_order
                 .iter()
                 .filter_map(|config| {
-                    let runs: Vec<&RunRecord> = runs.iter().copied().filter(|r| &r.config == config).collect();
+                    let runs: Vec<&Run> = runs.iter().copied().filter(|r| &r.spec().config == config).collect();
                     (!runs.is_empty()).then(|| config_curves(config, &runs))
                 })
                 .collect();
@@ -77,13 +90,14 @@ pub fn instance_curves(records: &[RunRecord], config_order: &[String]) -> Vec<In
 }
 
 /// A run's improvements `(t, best cost so far)`, in time order, running minimum.
-fn best_cost_steps(record: &RunRecord) -> Vec<(f64, f64)> {
-    let (Some(t_first), Some(cost_best)) = (record.t_first, record.cost_best) else {
+fn best_cost_steps(run: &Run) -> Vec<(f64, f64)> {
+    let result = run.result();
+    let (Some(t_first), Some(cost_best)) = (result.t_first, result.cost_best) else {
         return Vec::new();
     };
-    let mut events = vec![(t_first, record.cost_first.unwrap_or(cost_best))];
+    let mut events = vec![(t_first, result.cost_first.unwrap_or(cost_best))];
     // Trace entries before t_1 would contradict the record; they count from t_1 on.
-    events.extend(record.trace.iter().map(|&(t, c)| (t.max(t_first), c)));
+    events.extend(result.trace.iter().map(|&(t, c)| (t.max(t_first), c)));
     events.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut best = f64::INFINITY;
     let mut steps: Vec<(f64, f64)> = Vec::with_capacity(events.len());
@@ -99,13 +113,13 @@ fn best_cost_steps(record: &RunRecord) -> Vec<(f64, f64)> {
     steps
 }
 
-/// The best cost of a run at time `t`, if it was solved by then.
-fn cost_at(steps: &[(f64, f64)], t: f64) -> Option<f64> {
+/// The best cost of a run at time `t`: `+inf` before its first solution.
+fn cost_at(steps: &[(f64, f64)], t: f64) -> f64 {
     let count = steps.partition_point(|&(time, _)| time <= t);
-    count.checked_sub(1).map(|i| steps[i].1)
+    count.checked_sub(1).map_or(f64::INFINITY, |i| steps[i].1)
 }
 
-fn config_curves(config: &str, runs: &[&RunRecord]) -> ConfigCurves {
+fn config_curves(config: &str, runs: &[&Run]) -> ConfigCurves {
     let total = runs.len() as u32;
     let steps: Vec<Vec<(f64, f64)>> = runs.iter().map(|r| best_cost_steps(r)).collect();
 
@@ -126,14 +140,15 @@ fn config_curves(config: &str, runs: &[&RunRecord]) -> ConfigCurves {
     let cost = times
         .into_iter()
         .map(|t| {
-            let mut costs: Vec<f64> = steps.iter().filter_map(|s| cost_at(s, t)).collect();
+            let mut costs: Vec<f64> = steps.iter().map(|s| cost_at(s, t)).collect();
             costs.sort_by(f64::total_cmp);
+            let q = |p| quantile_sorted(&costs, p).unwrap_or(f64::INFINITY);
             CostPoint {
                 t,
-                median: quantile_sorted(&costs, 0.5),
-                q1: quantile_sorted(&costs, 0.25),
-                q3: quantile_sorted(&costs, 0.75),
-                solved: costs.len() as u32,
+                median: q(0.5),
+                q1: q(0.25),
+                q3: q(0.75),
+                solved: costs.iter().filter(|c| c.is_finite()).count() as u32,
             }
         })
         .collect();

@@ -33,6 +33,24 @@ pub enum ReportError {
         /// The files given, comma separated.
         files: String,
     },
+    /// The compiled-in transcription of the paper's Table II is malformed
+    /// (a bug in `data/paper_table2.csv`).
+    #[error("data/paper_table2.csv:{line}: {reason}")]
+    Paper {
+        /// The line, counted from 1.
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Writing the OMPL benchmark database failed.
+    #[error("{}: SQLite: {source}", path.display())]
+    Sqlite {
+        /// The database file being written.
+        path: PathBuf,
+        /// SQLite's reason.
+        #[source]
+        source: rusqlite::Error,
+    },
     /// The polars aggregation failed (a bug in this crate, not bad input).
     #[error("aggregation failed: {0}")]
     Polars(#[from] polars::error::PolarsError),

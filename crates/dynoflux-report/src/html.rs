@@ -82,6 +82,7 @@ td.name, th.name { text-align: left; }
 .charts { display: flex; flex-wrap: wrap; gap: 0.5em; }
 img.picture { max-width: 100%; border: 1px solid #ddd; }
 .note { color: #555; font-size: 0.9em; }
+.files { font-size: 0.8em; margin: 0 0 1em 0; }
 pre { background: #f6f6f6; padding: 0.5em; overflow-x: auto; }
 </style>
 ";

@@ -8,18 +8,26 @@
 //!   config: mean c, mean t_1 over the successful runs, sr with successes /
 //!   runs; best values bold) and the detail numbers (median, IQR, Wilson 95 %
 //!   interval of sr).
-//! - `report.md`: every table (Table II, details, sweeps, comparison) in Markdown.
+//! - `vs_paper.md`, `vs_paper.csv`: our cells beside the paper's Table II
+//!   (compiled in from `data/paper_table2.csv`), with the ratios of the means.
+//! - `report.md`: every table (Table II, vs paper, details, sweeps, comparison) in Markdown.
 //! - `plots/<scenario>.cost.svg`, `plots/<scenario>.success.svg`: median best
-//!   cost over time with its IQR band, and the fraction of solved runs over time.
+//!   cost over all runs (unsolved ones as +inf) over time with its IQR band,
+//!   and the fraction of solved runs over time.
 //! - `sweeps/<robot>.<tag>.<metric>.svg`: sr, t_1 and c against a swept parameter.
 //! - `pictures/<scenario>.<config>.svg`: the best solution drawn at four times.
 //! - `report.html`: all of the above in one page that opens offline.
+//! - on request ([`ompl::write_ompl_db`]), the runs as an SQLite database in
+//!   the schema of OMPL's benchmark databases, for Planner Arena.
 //!
 //! Module map (one per view, plus the readers and renderers they share):
-//! - [`records`]: reading and merging record files ([`RunRecord`], [`RecordSet`], [`Warning`]).
-//! - [`summary`]: the polars lazy aggregation of Table II ([`Summary`], [`CellSummary`], [`Metric`]).
-//! - [`stats`]: Wilson interval and linear-interpolation quantiles.
+//! - [`records`]: reading and merging record files (the shared
+//!   `dynoflux_records::RunRecord` as a [`Run`], [`RecordSet`], [`Warning`]).
+//! - [`summary`]: the polars lazy aggregation of Table II ([`Summary`], [`CellSummary`], [`Metric`]);
+//!   the Wilson interval and quantiles are `dynoflux_records::stats`.
 //! - [`table`]: best marks and the Markdown / LaTeX / CSV forms of Table II.
+//! - [`paper`]: the paper's Table II as data and the "vs paper" view.
+//! - [`ompl`]: the OMPL benchmark database (SQLite) for Planner Arena.
 //! - [`curves`], [`plot`]: cost and success over time, SVG charts.
 //! - [`sweep`]: the parameter-sweep views; [`compare`]: two experiments side by side.
 //! - [`picture`]: trajectory pictures via the scenario crate; [`html`]: the page; [`grid`]: text tables.
@@ -31,10 +39,11 @@ pub mod curves;
 pub mod error;
 pub mod grid;
 pub mod html;
+pub mod ompl;
+pub mod paper;
 pub mod picture;
 pub mod plot;
 pub mod records;
-pub mod stats;
 pub mod summary;
 pub mod sweep;
 pub mod table;
@@ -46,8 +55,9 @@ use std::path::{Path, PathBuf};
 pub use compare::{ComparisonRow, compare};
 pub use curves::{InstanceCurves, instance_curves};
 pub use error::ReportError;
-pub use records::{Outcome, RecordSet, RunRecord, TagValue, Warning, load_records, parse_records};
-pub use summary::{CellSummary, Metric, Summary, summarize};
+pub use paper::{PaperCell, PaperComparison, compare_with_paper, paper_table2};
+pub use records::{RecordSet, Run, RunOutcome, RunRecord, TagValue, Warning, load_records, parse_records};
+pub use summary::{CellSummary, Metric, Summary, order_configs, summarize};
 pub use sweep::{SweepView, sweep_views};
 pub use table::{BestMarks, TableStyle, best_marks};
 
@@ -59,7 +69,8 @@ use crate::plot::{Chart, Series, Shape, XAxis};
 pub struct ReportOptions {
     /// Number formatting of the tables.
     pub style: TableStyle,
-    /// Configs to show first, in this order (the rest follow by name).
+    /// Configs to show first, in this order (the rest follow in the paper's
+    /// planner order, then by planner name: [`order_configs`]).
     pub config_order: Vec<String>,
     /// Whether to draw the trajectory pictures (needs the trajectory and scenario files).
     pub pictures: bool,
@@ -91,9 +102,11 @@ pub struct Baseline {
 #[derive(Clone, Debug)]
 pub struct Report {
     /// The merged records.
-    pub records: Vec<RunRecord>,
+    pub records: Vec<Run>,
     /// Table II numbers.
     pub summary: Summary,
+    /// Our cells beside the paper's Table II.
+    pub vs_paper: Vec<PaperComparison>,
     /// Cost and success over time per instance.
     pub curves: Vec<InstanceCurves>,
     /// The parameter-sweep views (empty without tags).
@@ -117,6 +130,7 @@ pub fn build_report(
     let mut warnings = records.warnings;
     let records = records.records;
     let summary = summarize(&records, &options.config_order)?;
+    let vs_paper = compare_with_paper(&summary, &paper_table2()?);
     let curves = instance_curves(&records, &summary.configs);
     let sweeps = sweep_views(&records, &options.config_order)?;
     let baseline = match baseline {
@@ -135,7 +149,7 @@ pub fn build_report(
     } else {
         Vec::new()
     };
-    Ok(Report { records, summary, curves, sweeps, baseline, pictures, warnings, options: options.clone() })
+    Ok(Report { records, summary, vs_paper, curves, sweeps, baseline, pictures, warnings, options: options.clone() })
 }
 
 impl Report {
@@ -147,6 +161,14 @@ impl Report {
              Bold: best per row and metric.\n",
         );
         out
+    }
+
+    /// The "vs paper" table in Markdown, with a line on how to read it.
+    pub fn vs_paper_markdown(&self) -> String {
+        if self.vs_paper.is_empty() {
+            return "No cell of these records is in the paper's Table II.\n".to_owned();
+        }
+        format!("{}\n{}\n", paper::paper_grid(&self.vs_paper, self.options.style).to_markdown(), paper::PAPER_NOTE)
     }
 
     /// The comparison table in Markdown, if a baseline was given.
@@ -167,6 +189,8 @@ impl Report {
         );
         out.push_str("## Table II\n\n");
         out.push_str(&self.table2_markdown());
+        out.push_str("\n## Against the paper's Table II\n\n");
+        out.push_str(&self.vs_paper_markdown());
         out.push_str("\n## Details\n\n");
         out.push_str(DETAILS_NOTE);
         out.push_str("\n\n");
@@ -191,6 +215,11 @@ impl Report {
     }
 
     /// The cost-over-time and success-over-time charts of one instance.
+    ///
+    /// The cost chart draws each config's median best cost over all its
+    /// runs (unsolved ones count as +inf) where it is finite, with the IQR
+    /// band where both quartiles are: a line starts once more than half the
+    /// runs are solved and never rises.
     pub fn instance_charts(&self, curves: &InstanceCurves) -> (Chart, Chart) {
         let color_of = |config: &str| self.summary.configs.iter().position(|c| c == config).unwrap_or(0);
         let until = curves.time_limit;
@@ -201,14 +230,20 @@ impl Report {
             .filter(|t| *t > 0.0)
             .fold(until, f64::min);
         let min = 10f64.powf(first.max(1e-6).log10().floor());
+        let finite = |x: f64| x.is_finite().then_some(x);
         let mut cost_series = Vec::new();
         let mut success_series = Vec::new();
         for config in &curves.configs {
             cost_series.push(Series {
                 name: config.config.clone(),
                 color: color_of(&config.config),
-                points: config.cost.iter().map(|p| (p.t, Some(p.median))).collect(),
-                band: config.cost.iter().map(|p| (p.t, p.q1, p.q3)).collect(),
+                points: config.cost.iter().map(|p| (p.t, finite(p.median))).collect(),
+                band: config
+                    .cost
+                    .iter()
+                    .filter(|p| p.q1.is_finite() && p.q3.is_finite())
+                    .map(|p| (p.t, p.q1, p.q3))
+                    .collect(),
                 shape: Shape::Steps { until },
             });
             let mut points = vec![(min, Some(0.0))];
@@ -223,15 +258,17 @@ impl Report {
         }
         let cost = Chart {
             title: format!("{}: best cost over time", curves.scenario),
+            note: "median over all runs, unsolved = +inf: drawn once more than half are solved; band: IQR".to_owned(),
             x_label: "time since start [s] (log)".to_owned(),
-            y_label: "median best cost [s] (band: IQR)".to_owned(),
+            y_label: "median best cost, all runs [s]".to_owned(),
             x_axis: XAxis::Log10 { min },
             y_range: None,
             series: cost_series,
-            empty_note: "no run solved".to_owned(),
+            empty_note: "no config solved more than half its runs".to_owned(),
         };
         let success = Chart {
             title: format!("{}: success over time", curves.scenario),
+            note: String::new(),
             x_label: "time since start [s] (log)".to_owned(),
             y_label: "fraction of runs solved".to_owned(),
             x_axis: XAxis::Log10 { min },
@@ -261,6 +298,9 @@ impl Report {
         write("report.md", &self.markdown())?;
         write("table2.md", &self.table2_markdown())?;
         write("table2.tex", &table::table2_latex(&self.summary, style))?;
+        write("summary.csv", &table::summary_csv(&self.summary, style))?;
+        write("vs_paper.md", &self.vs_paper_markdown())?;
+        write("vs_paper.csv", &paper::paper_csv(&self.vs_paper))?;
 
         let table2_html = table::table2_grid(&self.summary, style).to_html();
         sections.push(Section {
@@ -275,6 +315,21 @@ impl Report {
                 self.summary.scenarios.len(),
                 self.summary.configs.len()
             ),
+        });
+        let vs_paper_body = if self.vs_paper.is_empty() {
+            "<p class=\"note\">No cell of these records is in the paper's Table II.</p>\n".to_owned()
+        } else {
+            format!(
+                "<p class=\"note\">{}</p>\n{}<p>Also as <a href=\"vs_paper.md\">Markdown</a>, \
+                 <a href=\"vs_paper.csv\">CSV</a>.</p>\n",
+                grid::html_escape(paper::PAPER_NOTE),
+                paper::paper_grid(&self.vs_paper, style).to_html()
+            )
+        };
+        sections.push(Section {
+            title: "Against the paper".to_owned(),
+            anchor: "paper".to_owned(),
+            body: vs_paper_body,
         });
         sections.push(Section {
             title: "Details".to_owned(),
@@ -307,7 +362,8 @@ impl Report {
             let _ = writeln!(body, "<h3 id=\"plot-{slug}\">{}</h3>", grid::html_escape(&curves.scenario));
             let _ = writeln!(
                 body,
-                "<div class=\"charts\">\n{}{}</div>",
+                "<div class=\"charts\">\n{}{}</div>\n<p class=\"files\">Files: <a href=\"plots/{slug}.cost.svg\">cost</a>, \
+                 <a href=\"plots/{slug}.success.svg\">success</a></p>",
                 html::inline_svg(&cost),
                 html::inline_svg(&success)
             );
@@ -323,7 +379,7 @@ impl Report {
                 );
                 let _ = writeln!(
                     body,
-                    "<figure>{}<figcaption>{}</figcaption></figure>",
+                    "<figure>{}<figcaption>{} (<a href=\"pictures/{stem}.svg\">file</a>)</figcaption></figure>",
                     html::embedded_svg(&picture.svg, &caption),
                     grid::html_escape(&caption)
                 );
@@ -333,11 +389,8 @@ impl Report {
 
         if !self.sweeps.is_empty() {
             let mut body = String::new();
-            let planners = self.sweeps.iter().flat_map(|v| v.planners.iter().cloned());
-            let planners = summary::order_configs(
-                planners.collect::<Vec<_>>().iter().map(String::as_str),
-                &self.options.config_order,
-            );
+            let planners: Vec<&str> = self.sweeps.iter().flat_map(|v| v.planners.iter().map(String::as_str)).collect();
+            let planners = summary::order_configs(planners.iter().map(|p| (*p, *p)), &self.options.config_order);
             let color_of = |planner: &str| planners.iter().position(|p| p == planner).unwrap_or(0);
             for view in &self.sweeps {
                 let slug = slugs.unique(&format!("{}.{}", view.robot, view.tag));
@@ -364,10 +417,6 @@ impl Report {
             });
         }
 
-        let mut frame = table::summary_frame(&self.summary, style)?;
-        let csv = out_dir.join("summary.csv");
-        table::write_csv(&mut frame, &csv)?;
-        written.push(csv);
         let page = html::page(&self.options.title, &sections);
         let path = out_dir.join("report.html");
         write_atomic(&path, page.as_bytes())?;
@@ -376,14 +425,11 @@ impl Report {
     }
 }
 
-/// Writes `bytes` to `path` through a sibling temporary file and a rename,
-/// so that an interrupted report never leaves a half-written file behind.
+/// Writes `bytes` to `path` through a sibling temporary file and a rename
+/// (`dynoflux_records::write_atomic`), so that an interrupted report never
+/// leaves a half-written file behind.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
-    let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".tmp");
-    let tmp = path.with_file_name(name);
-    std::fs::write(&tmp, bytes).map_err(|e| ReportError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| ReportError::io(path, e))
+    dynoflux_records::write_atomic(path, bytes).map_err(|e| ReportError::io(path, e))
 }
 
 const DETAILS_NOTE: &str = "Per scenario and config: solved runs of all runs, sr with its Wilson 95 % interval, and \

@@ -16,8 +16,11 @@ use dynoflux_report::{ReportOptions, TableStyle, build_report, load_records};
 /// report.html (everything, opens offline), report.md, table2.md, table2.tex,
 /// summary.csv, plots/*.svg (cost and success over time per instance),
 /// pictures/*.svg (best solution per instance and config), sweeps/*.svg (when
-/// records carry tags). Records with the same run_id keep the last one; a
-/// cut-off last line is skipped with a warning.
+/// records carry tags), vs_paper.md and vs_paper.csv (our cells beside the
+/// paper's Table II). Records with the same run_id keep the last one; a
+/// cut-off last line is skipped with a warning. With --ompl-db, also writes
+/// the runs as an SQLite database in the schema of OMPL's benchmark
+/// databases (for Planner Arena).
 #[derive(Parser)]
 #[command(name = "dynoflux-report", version)]
 struct Args {
@@ -42,6 +45,9 @@ struct Args {
     /// Title of the HTML page and report.md.
     #[arg(long, default_value = "DynoFluxBench report")]
     title: String,
+    /// Also write the runs as an OMPL benchmark database (SQLite) to this file, for Planner Arena.
+    #[arg(long, value_name = "FILE")]
+    ompl_db: Option<PathBuf>,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -68,5 +74,17 @@ fn main() -> anyhow::Result<()> {
     });
     let written = report.write(&out).with_context(|| format!("writing the report into {}", out.display()))?;
     println!("\nwrote {} files into {} (open {})", written.len(), out.display(), out.join("report.html").display());
+    if let Some(db) = &args.ompl_db {
+        let counts = dynoflux_report::ompl::write_ompl_db(&report.records, db)
+            .with_context(|| format!("writing the OMPL database {}", db.display()))?;
+        println!(
+            "wrote {} ({} experiments, {} planner configs, {} runs, {} progress rows)",
+            db.display(),
+            counts.experiments,
+            counts.planner_configs,
+            counts.runs,
+            counts.progress
+        );
+    }
     Ok(())
 }

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use dynoflux_scenario::{Scenario, Trajectory, default_times, render_svg};
 
-use crate::records::{RunRecord, Warning};
+use crate::records::{Run, Warning};
 
 /// The best solved run of one (scenario, config) and its picture.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,16 +29,16 @@ pub struct Picture {
 
 /// The best run of every (scenario, config) with a solution: lowest
 /// `cost_best`, ties to the smallest `run_id`. In scenario, then `configs` order.
-pub fn best_runs<'a>(records: &'a [RunRecord], scenarios: &[String], configs: &[String]) -> Vec<&'a RunRecord> {
+pub fn best_runs<'a>(records: &'a [Run], scenarios: &[String], configs: &[String]) -> Vec<&'a Run> {
     let mut best = Vec::new();
     for scenario in scenarios {
         for config in configs {
             let winner = records
                 .iter()
-                .filter(|r| &r.scenario == scenario && &r.config == config && r.solved())
+                .filter(|r| &r.spec().scenario == scenario && &r.spec().config == config && r.solved())
                 .min_by(|a, b| {
-                    let (ca, cb) = (a.cost_best.unwrap_or(f64::INFINITY), b.cost_best.unwrap_or(f64::INFINITY));
-                    ca.total_cmp(&cb).then_with(|| a.run_id.cmp(&b.run_id))
+                    let cost = |r: &Run| r.result().cost_best.unwrap_or(f64::INFINITY);
+                    cost(a).total_cmp(&cost(b)).then_with(|| a.spec().run_id.cmp(&b.spec().run_id))
                 });
             best.extend(winner);
         }
@@ -47,37 +47,40 @@ pub fn best_runs<'a>(records: &'a [RunRecord], scenarios: &[String], configs: &[
 }
 
 /// Draws the best run of every (scenario, config); failures become warnings.
-pub fn pictures(records: &[RunRecord], scenarios: &[String], configs: &[String]) -> (Vec<Picture>, Vec<Warning>) {
+pub fn pictures(records: &[Run], scenarios: &[String], configs: &[String]) -> (Vec<Picture>, Vec<Warning>) {
     let mut drawn = Vec::new();
     let mut warnings = Vec::new();
     for run in best_runs(records, scenarios, configs) {
         match picture(run) {
             Ok(svg) => drawn.push(Picture {
-                scenario: run.scenario.clone(),
-                config: run.config.clone(),
-                run_id: run.run_id.clone(),
-                cost: run.cost_best.unwrap_or_default(),
+                scenario: run.spec().scenario.clone(),
+                config: run.spec().config.clone(),
+                run_id: run.spec().run_id.clone(),
+                cost: run.result().cost_best.unwrap_or_default(),
                 svg,
             }),
             Err(reason) => warnings.push(Warning::Note(format!(
                 "{}: no trajectory picture for {} / {} (run {}): {reason}",
-                run.origin, run.scenario, run.config, run.run_id
+                run.origin,
+                run.spec().scenario,
+                run.spec().config,
+                run.spec().run_id
             ))),
         }
     }
     (drawn, warnings)
 }
 
-fn picture(run: &RunRecord) -> Result<String, String> {
+fn picture(run: &Run) -> Result<String, String> {
     let trajectory_path = run.trajectory.as_ref().ok_or("the record names no trajectory file")?;
     let trajectory = Trajectory::load(trajectory_path).map_err(|e| e.to_string())?;
     let scenario_path = scenario_path(run).ok_or_else(|| {
-        if run.scenario_file.is_empty() {
+        if run.spec().scenario_file.is_empty() {
             "the record names no scenario file".to_owned()
         } else {
             format!(
                 "scenario file {} not found (tried beside the records and from the current folder)",
-                run.scenario_file
+                run.spec().scenario_file
             )
         }
     })?;
@@ -88,11 +91,11 @@ fn picture(run: &RunRecord) -> Result<String, String> {
 /// The scenario file: as written if absolute, else beside the record file,
 /// then (as the harness writes paths from the repository root) from the
 /// current folder and its ancestors.
-fn scenario_path(run: &RunRecord) -> Option<PathBuf> {
-    if run.scenario_file.is_empty() {
+fn scenario_path(run: &Run) -> Option<PathBuf> {
+    if run.spec().scenario_file.is_empty() {
         return None;
     }
-    let file = Path::new(&run.scenario_file);
+    let file = Path::new(&run.spec().scenario_file);
     let mut candidates = Vec::new();
     if let Some(folder) = run.origin.file.parent() {
         candidates.push(folder.join(file));

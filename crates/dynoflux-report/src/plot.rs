@@ -60,6 +60,8 @@ pub struct Series {
 pub struct Chart {
     /// The title above the plot.
     pub title: String,
+    /// A line under the title on how to read the chart (empty: none).
+    pub note: String,
     /// The x axis label (with units).
     pub x_label: String,
     /// The y axis label (with units).
@@ -78,7 +80,7 @@ const WIDTH: f64 = 680.0;
 const HEIGHT: f64 = 380.0;
 const LEFT: f64 = 64.0;
 const RIGHT: f64 = 180.0;
-const TOP: f64 = 34.0;
+const TOP: f64 = 48.0;
 const BOTTOM: f64 = 50.0;
 
 impl Chart {
@@ -112,6 +114,14 @@ impl Chart {
             LEFT + plot_w / 2.0,
             html_escape(&self.title)
         );
+        if !self.note.is_empty() {
+            let _ = writeln!(
+                svg,
+                "<text x=\"{}\" y=\"36\" text-anchor=\"middle\" font-size=\"10\" fill=\"#555\">{}</text>",
+                LEFT + plot_w / 2.0,
+                html_escape(&self.note)
+            );
+        }
         // Grid, ticks and labels.
         for (value, label) in self.x_ticks(x0, x1) {
             let x = sx(value);

@@ -1,10 +1,10 @@
 //! Reading run records: JSON Lines files of schema `dynoflux-run/1`, one
-//! object per line, as the benchmark harness writes them (docs/report.md).
+//! record per line, in the shared definition of `dynoflux-records` (the
+//! harness writes the same types, docs/records.md documents them).
 //!
-//! Only the fields the report needs are read; other fields are allowed and
-//! ignored, so that the harness may add counters within the same schema
-//! version. Loading checks each record's consistency: a solved run carries a
-//! finite `t_first` and `cost_best`, an unsolved run carries neither.
+//! Every line is checked as the harness checks it (`RunRecord::from_json_line`:
+//! the schema version, every field known and well-formed, the rules of the
+//! outcome); a violation is an error naming the file, the line and the field.
 //!
 //! Several files (shards, experiments) are merged in the order given. Records
 //! with the same `run_id` are duplicates: the last one wins and a warning
@@ -12,64 +12,13 @@
 //! early) is what an interrupted harness leaves behind: it is skipped with a
 //! warning. Any other bad line is an error naming the file and the line.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+pub use dynoflux_records::{RunOutcome, RunRecord, RunResult, RunSpec, SCHEMA, TagValue};
 
 use crate::error::ReportError;
-
-/// The value of the `schema` key of every run record.
-pub const RUN_SCHEMA: &str = "dynoflux-run/1";
-
-/// How a run ended (`outcome` in the record).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Outcome {
-    /// A checked solution was found within the limit (`"solved"`).
-    Solved,
-    /// The limit was reached without a solution (`"no_solution"`).
-    NoSolution,
-    /// The start state is invalid (`"invalid_start"`).
-    InvalidStart,
-    /// The goal state is invalid (`"invalid_goal"`).
-    InvalidGoal,
-    /// The run failed (panic, far over its limit, I/O; `"error"`).
-    Error,
-}
-
-impl Outcome {
-    /// Parses the record's spelling.
-    pub fn parse(text: &str) -> Option<Outcome> {
-        match text {
-            "solved" => Some(Self::Solved),
-            "no_solution" => Some(Self::NoSolution),
-            "invalid_start" => Some(Self::InvalidStart),
-            "invalid_goal" => Some(Self::InvalidGoal),
-            "error" => Some(Self::Error),
-            _ => None,
-        }
-    }
-}
-
-/// The value of a swept parameter in a record's `tags`.
-#[derive(Clone, Debug, PartialEq)]
-pub enum TagValue {
-    /// A numeric value (primitive count, delta, lambda ...).
-    Number(f64),
-    /// A categorical value (primitive kind ...).
-    Text(String),
-}
-
-impl fmt::Display for TagValue {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            // `{}` on f64 prints the shortest exact form: 500, 0.25.
-            Self::Number(x) => write!(f, "{x}"),
-            Self::Text(s) => f.write_str(s),
-        }
-    }
-}
 
 /// Where a record came from: its file and line (from 1).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -86,52 +35,34 @@ impl fmt::Display for Origin {
     }
 }
 
-/// One run as the report sees it. Times are seconds of wall clock since the
-/// run's start; costs are trajectory durations in seconds.
+/// One run as the report sees it: the record, where it was read, and its
+/// trajectory file resolved against the record file's folder. Times are
+/// seconds of wall clock since the run's start; costs are trajectory
+/// durations in seconds.
 #[derive(Clone, Debug, PartialEq)]
-pub struct RunRecord {
-    /// The experiment id (empty if the record has none).
-    pub experiment: String,
-    /// The run's unique id; equal ids are duplicates.
-    pub run_id: String,
-    /// The scenario id, e.g. `"unicycle1/wait"` (one table row per scenario).
-    pub scenario: String,
-    /// The scenario file as written in the record (may be empty).
-    pub scenario_file: String,
-    /// The robot model name, e.g. `"unicycle1"`.
-    pub robot: String,
-    /// The planner name, e.g. `"st-db-rrt"`.
-    pub planner: String,
-    /// The planner configuration label (one table column group per config).
-    pub config: String,
-    /// The swept parameters and their values.
-    pub tags: BTreeMap<String, TagValue>,
-    /// The run's seed.
-    pub seed: Option<u64>,
-    /// The wall-clock limit [s].
-    pub time_limit: f64,
-    /// How the run ended.
-    pub outcome: Outcome,
-    /// The error message of an `error` run.
-    pub error: Option<String>,
-    /// Time to the first solution [s]; `Some` exactly when solved.
-    pub t_first: Option<f64>,
-    /// Cost of the first solution [s].
-    pub cost_first: Option<f64>,
-    /// Cost of the best solution at the end of the run [s]; `Some` exactly when solved.
-    pub cost_best: Option<f64>,
-    /// The anytime improvements `(t [s], cost [s])` in the order found.
-    pub trace: Vec<(f64, f64)>,
-    /// The best trajectory file, resolved against the record file's folder.
-    pub trajectory: Option<PathBuf>,
-    /// Where the record was read.
+pub struct Run {
+    /// The record as read.
+    pub record: RunRecord,
+    /// Where it was read.
     pub origin: Origin,
+    /// The best trajectory's file (`trajectory` joined to the record file's folder).
+    pub trajectory: Option<PathBuf>,
 }
 
-impl RunRecord {
+impl Run {
+    /// What ran: scenario, config, planner, seed, limits.
+    pub fn spec(&self) -> &RunSpec {
+        &self.record.spec
+    }
+
+    /// What the run measured: outcome, t_1, costs, trace.
+    pub fn result(&self) -> &RunResult {
+        &self.record.result
+    }
+
     /// Whether the run found a checked solution.
     pub fn solved(&self) -> bool {
-        self.outcome == Outcome::Solved
+        self.record.solved()
     }
 }
 
@@ -175,8 +106,8 @@ impl fmt::Display for Warning {
 /// The merged records of several files, duplicates removed, in reading order.
 #[derive(Clone, Debug, Default)]
 pub struct RecordSet {
-    /// The records.
-    pub records: Vec<RunRecord>,
+    /// The runs.
+    pub records: Vec<Run>,
     /// What was skipped or replaced.
     pub warnings: Vec<Warning>,
 }
@@ -208,7 +139,7 @@ pub fn load_records(paths: &[PathBuf]) -> Result<RecordSet, ReportError> {
 /// Parses the text of one record file; `file` names it in errors and
 /// `folder` resolves the relative `trajectory` paths. Duplicates are kept
 /// (see [`load_records`] for merging).
-pub fn parse_records(text: &str, file: &Path, folder: &Path) -> Result<(Vec<RunRecord>, Vec<Warning>), ReportError> {
+pub fn parse_records(text: &str, file: &Path, folder: &Path) -> Result<(Vec<Run>, Vec<Warning>), ReportError> {
     let lines: Vec<&str> = text.lines().collect();
     let last_content = lines.iter().rposition(|l| !l.trim().is_empty());
     let ends_with_newline = text.ends_with('\n');
@@ -219,41 +150,43 @@ pub fn parse_records(text: &str, file: &Path, folder: &Path) -> Result<(Vec<RunR
             continue;
         }
         let number = index + 1;
-        let raw: RawRecord = match serde_json::from_str(line) {
-            Ok(raw) => raw,
+        let value: serde_json::Value = match serde_json::from_str(line) {
+            Ok(value) => value,
             Err(e) => {
                 let cut_off = !ends_with_newline || e.classify() == serde_json::error::Category::Eof;
-                if Some(index) == last_content && cut_off && e.classify() != serde_json::error::Category::Data {
+                if Some(index) == last_content && cut_off {
                     warnings.push(Warning::TruncatedLastLine { file: file.to_path_buf(), line: number });
                     continue;
                 }
                 return Err(record_error(file, number, "", format!("not a valid run record: {e}")));
             }
         };
-        let origin = Origin { file: file.to_path_buf(), line: number };
-        records.push(raw.validate(origin, folder)?);
+        let record = RunRecord::from_value(&value).map_err(|e| record_error(file, number, &e.key, e.reason.clone()))?;
+        let trajectory = record.trajectory.as_ref().filter(|t| !t.is_empty()).map(|t| folder.join(t));
+        records.push(Run { record, origin: Origin { file: file.to_path_buf(), line: number }, trajectory });
     }
     Ok((records, warnings))
 }
 
 /// Keeps the last record of every `run_id`, at the position of its first
 /// occurrence (so that the reading order of distinct runs is kept).
-fn dedup(records: Vec<RunRecord>) -> RecordSet {
+fn dedup(records: Vec<Run>) -> RecordSet {
     let mut slot_of: HashMap<String, usize> = HashMap::new();
-    let mut kept: Vec<RunRecord> = Vec::with_capacity(records.len());
+    let mut kept: Vec<Run> = Vec::with_capacity(records.len());
     let mut warnings = Vec::new();
     for record in records {
-        match slot_of.get(&record.run_id) {
+        let run_id = record.spec().run_id.clone();
+        match slot_of.get(&run_id) {
             Some(&slot) => {
                 warnings.push(Warning::Duplicate {
-                    run_id: record.run_id.clone(),
+                    run_id,
                     replaced: kept[slot].origin.to_string(),
                     kept: record.origin.to_string(),
                 });
                 kept[slot] = record;
             }
             None => {
-                slot_of.insert(record.run_id.clone(), kept.len());
+                slot_of.insert(run_id, kept.len());
                 kept.push(record);
             }
         }
@@ -263,125 +196,4 @@ fn dedup(records: Vec<RunRecord>) -> RecordSet {
 
 fn record_error(file: &Path, line: usize, key: &str, reason: impl Into<String>) -> ReportError {
     ReportError::Record { file: file.to_path_buf(), line, key: key.to_owned(), reason: reason.into() }
-}
-
-/// The part of a record line the report reads; unknown keys are ignored.
-#[derive(Deserialize)]
-struct RawRecord {
-    schema: String,
-    #[serde(default)]
-    experiment: Option<String>,
-    run_id: String,
-    scenario: String,
-    #[serde(default)]
-    scenario_file: Option<String>,
-    robot: String,
-    planner: String,
-    #[serde(default)]
-    config: Option<String>,
-    #[serde(default)]
-    tags: Option<BTreeMap<String, serde_json::Value>>,
-    #[serde(default)]
-    seed: Option<u64>,
-    time_limit: f64,
-    outcome: String,
-    #[serde(default)]
-    error: Option<String>,
-    #[serde(default)]
-    t_first: Option<f64>,
-    #[serde(default)]
-    cost_first: Option<f64>,
-    #[serde(default)]
-    cost_best: Option<f64>,
-    #[serde(default)]
-    trace: Option<Vec<(f64, f64)>>,
-    #[serde(default)]
-    trajectory: Option<String>,
-}
-
-impl RawRecord {
-    fn validate(self, origin: Origin, folder: &Path) -> Result<RunRecord, ReportError> {
-        let fail = |key: &str, reason: String| record_error(&origin.file, origin.line, key, reason);
-        if self.schema != RUN_SCHEMA {
-            return Err(fail("schema", format!("is {:?}, expected {RUN_SCHEMA:?}", self.schema)));
-        }
-        for (key, value) in [("run_id", &self.run_id), ("scenario", &self.scenario), ("planner", &self.planner)] {
-            if value.is_empty() {
-                return Err(fail(key, "is empty".to_owned()));
-            }
-        }
-        let outcome = Outcome::parse(&self.outcome).ok_or_else(|| {
-            fail(
-                "outcome",
-                format!(
-                    "is {:?}, expected one of solved, no_solution, invalid_start, invalid_goal, error",
-                    self.outcome
-                ),
-            )
-        })?;
-        if !(self.time_limit.is_finite() && self.time_limit > 0.0) {
-            return Err(fail("time_limit", format!("is {}, expected a positive number of seconds", self.time_limit)));
-        }
-        let solved = outcome == Outcome::Solved;
-        for (key, value) in [("t_first", self.t_first), ("cost_first", self.cost_first), ("cost_best", self.cost_best)]
-        {
-            match value {
-                Some(x) if !(x.is_finite() && x >= 0.0) => {
-                    return Err(fail(key, format!("is {x}, expected a finite number >= 0")));
-                }
-                Some(_) if !solved => {
-                    return Err(fail(
-                        key,
-                        format!("is set but the outcome is {:?} (unsolved runs keep it null)", self.outcome),
-                    ));
-                }
-                None if solved && key != "cost_first" => {
-                    return Err(fail(key, "is null but the outcome is \"solved\"".to_owned()));
-                }
-                _ => {}
-            }
-        }
-        let trace = self.trace.unwrap_or_default();
-        for (i, &(t, c)) in trace.iter().enumerate() {
-            if !(t.is_finite() && t >= 0.0 && c.is_finite() && c >= 0.0) {
-                return Err(fail(&format!("trace[{i}]"), format!("is [{t}, {c}], expected finite numbers >= 0")));
-            }
-        }
-        let mut tags = BTreeMap::new();
-        for (name, value) in self.tags.unwrap_or_default() {
-            let value = match value {
-                serde_json::Value::Number(n) => match n.as_f64() {
-                    Some(x) if x.is_finite() => TagValue::Number(x),
-                    _ => return Err(fail(&format!("tags.{name}"), format!("{n} is not a finite number"))),
-                },
-                serde_json::Value::String(s) => TagValue::Text(s),
-                other => {
-                    return Err(fail(&format!("tags.{name}"), format!("is {other}, expected a number or a string")));
-                }
-            };
-            tags.insert(name, value);
-        }
-        let config = self.config.filter(|c| !c.is_empty()).unwrap_or_else(|| self.planner.clone());
-        let trajectory = self.trajectory.filter(|t| !t.is_empty()).map(|t| folder.join(t));
-        Ok(RunRecord {
-            experiment: self.experiment.unwrap_or_default(),
-            run_id: self.run_id,
-            scenario: self.scenario,
-            scenario_file: self.scenario_file.unwrap_or_default(),
-            robot: self.robot,
-            planner: self.planner,
-            config,
-            tags,
-            seed: self.seed,
-            time_limit: self.time_limit,
-            outcome,
-            error: self.error,
-            t_first: self.t_first,
-            cost_first: self.cost_first,
-            cost_best: self.cost_best,
-            trace,
-            trajectory,
-            origin,
-        })
-    }
 }

@@ -5,13 +5,17 @@
 //! A failed run (any outcome but solved) counts in the number of runs and
 //! contributes nothing to t_1 and c: a cell without a successful run has
 //! empty metrics, never zeros. Quantiles use linear interpolation
-//! ([`crate::stats::quantile_linear`], polars' `QuantileMethod::Linear`).
+//! (`dynoflux_records::stats::quantile`, polars' `QuantileMethod::Linear`).
+//! The Wilson interval is `dynoflux_records::stats::wilson_interval`, the
+//! one the harness's terminal summary shows.
 
 use polars::prelude::*;
 
 use crate::error::ReportError;
-use crate::records::RunRecord;
-use crate::stats::{Z_95, wilson_interval};
+use dynoflux_records::stats::{Z_95, wilson_interval};
+
+use crate::paper::PAPER_PLANNERS;
+use crate::records::Run;
 
 /// Location statistics of one metric over the successful runs of a cell [s].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -82,8 +86,8 @@ impl Summary {
 }
 
 /// Aggregates the runs; `config_order` lists configs to show first, in that
-/// order (the others follow sorted by name).
-pub fn summarize(records: &[RunRecord], config_order: &[String]) -> Result<Summary, ReportError> {
+/// order (the others follow in the paper's planner order, see [`order_configs`]).
+pub fn summarize(records: &[Run], config_order: &[String]) -> Result<Summary, ReportError> {
     let frame = runs_frame(records)?;
     let solved = col("solved");
     let mut aggregations = vec![
@@ -135,43 +139,52 @@ pub fn summarize(records: &[RunRecord], config_order: &[String]) -> Result<Summa
             runs,
             successes,
             sr: f64::from(successes) / f64::from(runs),
-            sr_interval: wilson_interval(successes, runs, Z_95).unwrap_or((0.0, 1.0)),
+            sr_interval: wilson_interval(successes.into(), runs.into(), Z_95).unwrap_or((0.0, 1.0)),
             t_first: t_first[i],
             cost: cost[i],
         });
     }
     let mut scenarios: Vec<String> = cells.iter().map(|c| c.scenario.clone()).collect();
     scenarios.dedup();
-    let configs = order_configs(cells.iter().map(|c| c.config.as_str()), config_order);
+    let configs = order_configs(cells.iter().map(|c| (c.config.as_str(), c.planner.as_str())), config_order);
     Ok(Summary { cells, scenarios, configs })
 }
 
-/// The distinct configs: those named in `preferred` first (in that order),
-/// then the rest sorted by name.
-pub(crate) fn order_configs<'a>(configs: impl Iterator<Item = &'a str>, preferred: &[String]) -> Vec<String> {
-    let mut rest: Vec<String> = configs.map(str::to_owned).collect();
-    rest.sort();
-    rest.dedup();
-    let mut ordered: Vec<String> = preferred.iter().filter(|p| rest.contains(p)).cloned().collect();
-    ordered.dedup();
-    rest.retain(|c| !ordered.contains(c));
-    ordered.extend(rest);
+/// The distinct configs of `(config, planner)` pairs in column order: those
+/// named in `preferred` first (in that order), then the configs of the
+/// paper's planners in the paper's order (Naive Db-RRT, ST-Db-RRT, KIST,
+/// ST-GBRRT, [`PAPER_PLANNERS`]), then those of any other planner by planner
+/// name; the configs of one planner sorted by label.
+pub fn order_configs<'a>(configs: impl Iterator<Item = (&'a str, &'a str)>, preferred: &[String]) -> Vec<String> {
+    let mut rest: Vec<(&str, &str)> = configs.collect();
+    let paper_rank = |planner: &str| PAPER_PLANNERS.iter().position(|p| *p == planner).unwrap_or(PAPER_PLANNERS.len());
+    rest.sort_by_key(|&(config, planner)| (paper_rank(planner), planner, config));
+    let mut ordered: Vec<String> = Vec::new();
+    for p in preferred {
+        if rest.iter().any(|(c, _)| c == p) && !ordered.contains(p) {
+            ordered.push(p.clone());
+        }
+    }
+    for (config, _) in rest {
+        if !ordered.iter().any(|c| c == config) {
+            ordered.push(config.to_owned());
+        }
+    }
     ordered
 }
 
 /// One row per run: the columns the aggregations read.
-pub(crate) fn runs_frame(records: &[RunRecord]) -> Result<DataFrame, ReportError> {
-    let text = |name: &str, get: fn(&RunRecord) -> &str| {
-        Column::new(name.into(), records.iter().map(get).collect::<Vec<&str>>())
-    };
+pub(crate) fn runs_frame(records: &[Run]) -> Result<DataFrame, ReportError> {
+    let text =
+        |name: &str, get: fn(&Run) -> &str| Column::new(name.into(), records.iter().map(get).collect::<Vec<&str>>());
     let frame = DataFrame::new_infer_height(vec![
-        text("scenario", |r| &r.scenario),
-        text("robot", |r| &r.robot),
-        text("planner", |r| &r.planner),
-        text("config", |r| &r.config),
-        Column::new("solved".into(), records.iter().map(RunRecord::solved).collect::<Vec<bool>>()),
-        Column::new("t_first".into(), records.iter().map(|r| r.t_first).collect::<Vec<Option<f64>>>()),
-        Column::new("cost_best".into(), records.iter().map(|r| r.cost_best).collect::<Vec<Option<f64>>>()),
+        text("scenario", |r| &r.spec().scenario),
+        text("robot", |r| &r.spec().robot),
+        text("planner", |r| &r.spec().planner),
+        text("config", |r| &r.spec().config),
+        Column::new("solved".into(), records.iter().map(Run::solved).collect::<Vec<bool>>()),
+        Column::new("t_first".into(), records.iter().map(|r| r.result().t_first).collect::<Vec<Option<f64>>>()),
+        Column::new("cost_best".into(), records.iter().map(|r| r.result().cost_best).collect::<Vec<Option<f64>>>()),
     ])?;
     Ok(frame)
 }

@@ -11,7 +11,7 @@ use polars::prelude::*;
 use crate::error::ReportError;
 use crate::grid::{Cell, Grid};
 use crate::plot::{Chart, Series, Shape, XAxis};
-use crate::records::{RunRecord, TagValue};
+use crate::records::{Run, TagValue};
 use crate::summary::{f64_column, order_configs, str_column, u32_column};
 use crate::table::{EMPTY, TableStyle};
 
@@ -55,10 +55,10 @@ pub struct SweepView {
 
 /// The sweep views of all (robot, tag) pairs found in the records (empty
 /// when no record carries tags).
-pub fn sweep_views(records: &[RunRecord], planner_order: &[String]) -> Result<Vec<SweepView>, ReportError> {
-    let mut rows: Vec<(&RunRecord, &str, &TagValue)> = Vec::new();
+pub fn sweep_views(records: &[Run], planner_order: &[String]) -> Result<Vec<SweepView>, ReportError> {
+    let mut rows: Vec<(&Run, &str, &TagValue)> = Vec::new();
     for record in records {
-        for (tag, value) in &record.tags {
+        for (tag, value) in &record.spec().tags {
             rows.push((record, tag, value));
         }
     }
@@ -66,7 +66,7 @@ pub fn sweep_views(records: &[RunRecord], planner_order: &[String]) -> Result<Ve
         return Ok(Vec::new());
     }
     let frame = DataFrame::new_infer_height(vec![
-        Column::new("robot".into(), rows.iter().map(|r| r.0.robot.as_str()).collect::<Vec<_>>()),
+        Column::new("robot".into(), rows.iter().map(|r| r.0.spec().robot.as_str()).collect::<Vec<_>>()),
         Column::new("tag".into(), rows.iter().map(|r| r.1).collect::<Vec<_>>()),
         Column::new("value".into(), rows.iter().map(|r| r.2.to_string()).collect::<Vec<_>>()),
         Column::new(
@@ -78,10 +78,10 @@ pub fn sweep_views(records: &[RunRecord], planner_order: &[String]) -> Result<Ve
                 })
                 .collect::<Vec<_>>(),
         ),
-        Column::new("planner".into(), rows.iter().map(|r| r.0.planner.as_str()).collect::<Vec<_>>()),
+        Column::new("planner".into(), rows.iter().map(|r| r.0.spec().planner.as_str()).collect::<Vec<_>>()),
         Column::new("solved".into(), rows.iter().map(|r| r.0.solved()).collect::<Vec<_>>()),
-        Column::new("t_first".into(), rows.iter().map(|r| r.0.t_first).collect::<Vec<_>>()),
-        Column::new("cost_best".into(), rows.iter().map(|r| r.0.cost_best).collect::<Vec<_>>()),
+        Column::new("t_first".into(), rows.iter().map(|r| r.0.result().t_first).collect::<Vec<_>>()),
+        Column::new("cost_best".into(), rows.iter().map(|r| r.0.result().cost_best).collect::<Vec<_>>()),
     ])?;
     let solved = col("solved");
     let table = frame
@@ -138,7 +138,8 @@ pub fn sweep_views(records: &[RunRecord], planner_order: &[String]) -> Result<Ve
             }
         }
         view.numeric = view.points.iter().all(|p| p.number.is_some());
-        view.planners = order_configs(view.points.iter().map(|p| p.planner.as_str()), planner_order);
+        view.planners =
+            order_configs(view.points.iter().map(|p| (p.planner.as_str(), p.planner.as_str())), planner_order);
     }
     Ok(views)
 }
@@ -200,6 +201,7 @@ impl SweepView {
                     .collect();
                 let chart = Chart {
                     title: format!("{}: {label} against {}", self.robot, self.tag),
+                    note: String::new(),
                     x_label: self.tag.clone(),
                     y_label: label.to_owned(),
                     x_axis: if self.numeric { XAxis::Linear } else { XAxis::Categories(self.values.clone()) },

@@ -9,13 +9,9 @@
 //! best).
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
-use polars::prelude::*;
-
-use crate::error::ReportError;
 use crate::grid::{Cell, Grid};
-use crate::summary::{CellSummary, Metric, Summary};
+use crate::summary::{CellSummary, Summary};
 
 /// How numbers are shown.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -112,7 +108,7 @@ pub fn table2_grid(summary: &Summary, style: TableStyle) -> Grid {
     let marks = best_marks(summary, style);
     let mut header = vec!["#".to_owned(), "Scenario".to_owned(), "Robot".to_owned()];
     for config in &summary.configs {
-        header.extend([format!("{config} c [s]"), format!("{config} t_1 [s]"), format!("{config} sr")]);
+        header.extend([format!("{config} c mean [s]"), format!("{config} t_1 mean [s]"), format!("{config} sr")]);
     }
     let mut grid = Grid::new(header, 3);
     grid.right[0] = true;
@@ -254,47 +250,41 @@ pub fn latex_escape(text: &str) -> String {
     out
 }
 
-/// The CSV form: one row per (scenario, config) with every number at full
-/// precision (empty fields for empty metrics) and the best marks as booleans.
-pub fn summary_frame(summary: &Summary, style: TableStyle) -> Result<DataFrame, ReportError> {
+/// The CSV form (`summary.csv`): one row per (scenario, config) with every
+/// number at full precision (shortest round-trip form; empty fields for
+/// empty metrics) and the best marks as `true` / `false`.
+pub fn summary_csv(summary: &Summary, style: TableStyle) -> String {
     let marks = best_marks(summary, style);
-    let cells = &summary.cells;
-    let text = |name: &str, get: fn(&CellSummary) -> &str| {
-        Column::new(name.into(), cells.iter().map(get).collect::<Vec<&str>>())
-    };
-    let number = |name: &str, get: &dyn Fn(&CellSummary) -> Option<f64>| {
-        Column::new(name.into(), cells.iter().map(get).collect::<Vec<Option<f64>>>())
-    };
-    let mark = |name: &str, get: fn(&BestMarks) -> bool| {
-        let values: Vec<bool> =
-            cells.iter().map(|c| marks.get(&(c.scenario.clone(), c.config.clone())).is_some_and(get)).collect();
-        Column::new(name.into(), values)
-    };
-    let mut columns = vec![
-        text("scenario", |c| &c.scenario),
-        text("robot", |c| &c.robot),
-        text("config", |c| &c.config),
-        text("planner", |c| &c.planner),
-        Column::new("runs".into(), cells.iter().map(|c| c.runs).collect::<Vec<u32>>()),
-        Column::new("successes".into(), cells.iter().map(|c| c.successes).collect::<Vec<u32>>()),
-        number("sr", &|c| Some(c.sr)),
-        number("sr_wilson_low", &|c| Some(c.sr_interval.0)),
-        number("sr_wilson_high", &|c| Some(c.sr_interval.1)),
-    ];
-    for (prefix, get) in [("c", (|c: &CellSummary| c.cost) as fn(&CellSummary) -> Metric), ("t1", |c| c.t_first)] {
-        columns.push(number(&format!("{prefix}_mean"), &|c| get(c).mean));
-        columns.push(number(&format!("{prefix}_median"), &|c| get(c).median));
-        columns.push(number(&format!("{prefix}_q1"), &|c| get(c).q1));
-        columns.push(number(&format!("{prefix}_q3"), &|c| get(c).q3));
-        columns.push(number(&format!("{prefix}_iqr"), &|c| get(c).iqr()));
+    let mut out = String::from(
+        "scenario,robot,config,planner,runs,successes,sr,sr_wilson_low,sr_wilson_high,\
+         c_mean,c_median,c_q1,c_q3,c_iqr,t1_mean,t1_median,t1_q1,t1_q3,t1_iqr,best_c,best_t1,best_sr\n",
+    );
+    let number = |x: Option<f64>| x.map_or_else(String::new, |x| x.to_string());
+    for cell in &summary.cells {
+        let mark = marks.get(&(cell.scenario.clone(), cell.config.clone())).copied().unwrap_or_default();
+        let mut fields = vec![
+            csv_field(&cell.scenario),
+            csv_field(&cell.robot),
+            csv_field(&cell.config),
+            csv_field(&cell.planner),
+            cell.runs.to_string(),
+            cell.successes.to_string(),
+            cell.sr.to_string(),
+            cell.sr_interval.0.to_string(),
+            cell.sr_interval.1.to_string(),
+        ];
+        for metric in [&cell.cost, &cell.t_first] {
+            fields.extend([metric.mean, metric.median, metric.q1, metric.q3, metric.iqr()].map(number));
+        }
+        fields.extend([mark.cost, mark.t_first, mark.sr].map(|b| b.to_string()));
+        out.push_str(&fields.join(","));
+        out.push('\n');
     }
-    columns.extend([mark("best_c", |m| m.cost), mark("best_t1", |m| m.t_first), mark("best_sr", |m| m.sr)]);
-    Ok(DataFrame::new_infer_height(columns)?)
+    out
 }
 
-/// Writes `frame` as CSV with a header to `path`.
-pub fn write_csv(frame: &mut DataFrame, path: &Path) -> Result<(), ReportError> {
-    let mut bytes = Vec::new();
-    CsvWriter::new(&mut bytes).include_header(true).finish(frame)?;
-    crate::write_atomic(path, &bytes)
+/// A CSV field (RFC 4180): quoted when it holds a comma, a quote or a line
+/// break, with quotes doubled.
+pub fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) { format!("\"{}\"", text.replace('"', "\"\"")) } else { text.to_owned() }
 }

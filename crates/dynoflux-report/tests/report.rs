@@ -10,6 +10,9 @@ use dynoflux_report::{
     parse_records, summarize, sweep_views,
 };
 
+/// The run id that tests/data/table.jsonl holds twice (lines 12 and 17).
+const W_A_2: &str = "unicycle1/wait|alpha|2";
+
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
 }
@@ -31,7 +34,7 @@ fn assert_close(actual: Option<f64>, expected: f64) {
 /// unicycle1/empty, beta: 2 of 4, t_1 = 0.5, 1.5 (mean = median 1, q1 0.75, q3 1.25),
 /// c = 11, 13 (mean = median 12, q1 11.5, q3 12.5), Wilson(2, 4) = [0.150039, 0.849961].
 /// unicycle1/empty, gamma: 0 of 2 (no_solution, error): empty metrics, Wilson(0, 2) = [0, 0.65762].
-/// unicycle1/wait, alpha: w-a-2 appears twice, the last (no_solution) wins: 1 of 3, t_1 4, c 30.
+/// unicycle1/wait, alpha: seed 2 (w-a-2) appears twice, the last (no_solution) wins: 1 of 3, t_1 4, c 30.
 /// unicycle1/wait, beta: 1 of 3 (no_solution, solved, invalid_goal): t_1 5, c 30.
 /// Wilson(1, 3) = [0.061492, 0.79234]. gamma did not run unicycle1/wait.
 #[test]
@@ -39,7 +42,7 @@ fn table_numbers_match_a_hand_computation() {
     let set = load_records(&[data("table.jsonl")]).unwrap();
     assert_eq!(set.records.len(), 16);
     let duplicates: Vec<&Warning> =
-        set.warnings.iter().filter(|w| matches!(w, Warning::Duplicate { run_id, .. } if run_id == "w-a-2")).collect();
+        set.warnings.iter().filter(|w| matches!(w, Warning::Duplicate { run_id, .. } if run_id == W_A_2)).collect();
     assert_eq!(duplicates.len(), 1, "{:?}", set.warnings);
     assert_eq!(set.warnings.len(), 1);
     let Warning::Duplicate { replaced, kept, .. } = duplicates[0] else { unreachable!() };
@@ -160,10 +163,13 @@ fn table_numbers_match_a_hand_computation() {
     assert!(latex.contains("01 & unicycle1/empty & unicycle1 & 14.00 & 3.00 & \\textbf{1.00} & \\textbf{12.00} & \\textbf{1.00} & 0.50 & -- & -- & 0.00 \\\\"), "{latex}");
 }
 
-/// Cost and success over time for unicycle1/empty, alpha. Runs: e-a-1 solved at
-/// 1 with cost 16, improved to 10 at 4; e-a-2 at 2 (12); e-a-3 at 3 (14); e-a-4 at 6 (20).
-/// Best costs of the runs solved by t: t=1 [16], t=2 [16, 12], t=3 [16, 12, 14],
-/// t=4 [10, 12, 14], t=6 [10, 12, 14, 20].
+/// Cost and success over time for unicycle1/empty, alpha. Runs: seed 1 solved at
+/// 1 with cost 16, improved to 10 at 4; seed 2 at 2 (12); seed 3 at 3 (14); seed 4 at 6 (20).
+/// Best costs of all four runs (unsolved = inf), sorted: t=1 [16, inf, inf, inf],
+/// t=2 [12, 16, inf, inf], t=3 [12, 14, 16, inf], t=4 [10, 12, 14, inf], t=6 [10, 12, 14, 20].
+/// Type 7 with h = 3p: q1 at h = 0.75, median at 1.5, q3 at 2.25; towards an infinite
+/// neighbour the quantile is infinite. So q1 = inf, 12 + 0.75 * 4 = 15, 13.5, 11.5, 11.5;
+/// median = inf, inf, 15, 13, 13; q3 = inf until t=6, then 14 + 0.25 * 6 = 15.5.
 #[test]
 fn curves_match_a_hand_computation() {
     let set = load_records(&[data("table.jsonl")]).unwrap();
@@ -178,13 +184,14 @@ fn curves_match_a_hand_computation() {
     assert_eq!(alpha.success, [(1.0, 0.25), (2.0, 0.5), (3.0, 0.75), (6.0, 1.0)]);
     let cost: Vec<(f64, f64, f64, f64, u32)> =
         alpha.cost.iter().map(|p| (p.t, p.median, p.q1, p.q3, p.solved)).collect();
+    let inf = f64::INFINITY;
     assert_eq!(
         cost,
         [
-            (1.0, 16.0, 16.0, 16.0, 1),
-            (2.0, 14.0, 13.0, 15.0, 2),
-            (3.0, 14.0, 13.0, 15.0, 3),
-            (4.0, 12.0, 11.0, 13.0, 3),
+            (1.0, inf, inf, inf, 1),
+            (2.0, inf, 15.0, inf, 2),
+            (3.0, 15.0, 13.5, inf, 3),
+            (4.0, 13.0, 11.5, inf, 3),
             (6.0, 13.0, 11.5, 15.5, 4),
         ]
     );
@@ -196,7 +203,8 @@ fn curves_match_a_hand_computation() {
 fn a_cut_off_last_line_is_skipped_with_a_warning() {
     let path = data("truncated.jsonl");
     let set = load_records(std::slice::from_ref(&path)).unwrap();
-    assert_eq!(set.records.iter().map(|r| r.run_id.as_str()).collect::<Vec<_>>(), ["t-1", "t-2"]);
+    let ids: Vec<&str> = set.records.iter().map(|r| r.spec().run_id.as_str()).collect();
+    assert_eq!(ids, ["unicycle1/empty|alpha|0", "unicycle1/empty|alpha|1"]);
     assert_eq!(set.warnings, [Warning::TruncatedLastLine { file: path.clone(), line: 3 }]);
     assert!(set.warnings[0].to_string().contains("truncated.jsonl:3"), "{}", set.warnings[0]);
 }
@@ -236,16 +244,22 @@ fn inconsistent_records_are_errors_naming_the_key() {
 }
 
 #[test]
-fn fields_the_report_does_not_read_are_ignored() {
-    // dynoflux-bench records carry `stop_at_first_solution` (and may gain fields).
+fn records_read_with_the_shared_schema_old_and_new() {
+    // Records from before `stop_at_first_solution` read as anytime runs; a
+    // field the schema does not know is an error naming it, as in the harness.
     let line = std::fs::read_to_string(data("truncated.jsonl")).unwrap().lines().next().unwrap().to_owned();
+    assert!(!line.contains("stop_at_first_solution"));
     let newer =
         line.replace("\"iteration_limit\": null,", "\"iteration_limit\": null, \"stop_at_first_solution\": true,");
     assert_ne!(newer, line);
     let (old, _) = parse_records(&format!("{line}\n"), Path::new("x.jsonl"), Path::new("")).unwrap();
     let (new, warnings) = parse_records(&format!("{newer}\n"), Path::new("x.jsonl"), Path::new("")).unwrap();
     assert!(warnings.is_empty(), "{warnings:?}");
-    assert_eq!(new, old);
+    assert!(!old[0].spec().stop_at_first_solution && new[0].spec().stop_at_first_solution);
+    assert_eq!(new[0].result(), old[0].result());
+    let unknown = line.replace("\"iteration_limit\": null,", "\"iteration_limit\": null, \"colour\": 1,");
+    let error = parse_records(&format!("{unknown}\n"), Path::new("x.jsonl"), Path::new("")).unwrap_err();
+    assert!(error.to_string().starts_with("x.jsonl:1: colour: "), "{error}");
 }
 
 #[test]
@@ -328,11 +342,12 @@ fn the_html_page_and_the_svgs_are_written_and_well_formed() {
         assert_well_formed(&text, &svg.display().to_string());
     }
 
-    // The best solution of unicycle1/empty by beta (run e-b-1, cost 11) has a trajectory file;
-    // alpha's best (e-a-1) has none, which is a warning, not an error.
+    // The best solution of unicycle1/empty by beta (seed 1, cost 11) has a trajectory file;
+    // alpha's best (seed 1) names a file that was not saved, which is a warning, not an error.
     let picture = out.join("pictures/unicycle1_empty.beta.svg");
     assert!(picture.is_file(), "{:?}", report.warnings);
-    assert!(report.warnings.iter().any(|w| w.to_string().contains("e-a-1") && w.to_string().contains("no trajectory")));
+    let e_a_1 = "unicycle1/empty|alpha|1";
+    assert!(report.warnings.iter().any(|w| w.to_string().contains(e_a_1) && w.to_string().contains("no trajectory")));
 
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>"));
