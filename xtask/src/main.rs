@@ -1,10 +1,12 @@
 //! `cargo xtask`: the one place for repository automation (primitive
-//! generation, benchmarks, sweeps, reports). Each subcommand lives in its own
-//! module; this file only parses the command line and dispatches.
+//! generation, benchmarks, sweeps, reports and their check in a browser).
+//! Each subcommand lives in its own module; this file only parses the
+//! command line and dispatches.
 
 mod bench;
 mod gen_primitives;
 mod report;
+mod report_check;
 mod scenarios_doc;
 mod sweep;
 
@@ -31,6 +33,9 @@ enum Command {
     /// Regenerate docs/scenarios.md's overview and per-instance sections and the pictures in
     /// docs/img/scenarios/ from the scenario files, witnesses and bounds (--check: only compare).
     ScenariosDoc(ScenariosDocArgs),
+    /// Open a report's report.html in headless Chromium: fail on console errors or images that do not
+    /// show, and save a screenshot (PNG).
+    ReportCheck(report_check::ReportCheckArgs),
 }
 
 /// Options of `cargo xtask scenarios-doc`.
@@ -70,5 +75,6 @@ fn main() -> anyhow::Result<()> {
         Command::Sweep(args) => sweep::run(&args),
         Command::Report(args) => report::run(&args),
         Command::ScenariosDoc(args) => scenarios_doc(&args),
+        Command::ReportCheck(args) => report_check::run(&args),
     }
 }

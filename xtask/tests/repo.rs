@@ -11,6 +11,7 @@ use std::process::Command;
 /// strictly lower layer (ARCHITECTURE.md, "Dependency direction").
 const LAYERS: &[(&str, u32)] = &[
     ("dynoflux-dynamics", 0),
+    ("dynoflux-records", 0),
     ("dynoflux-collision", 1),
     ("dynoflux-ddp", 2),
     ("dynoflux-scenario", 2),
@@ -225,6 +226,7 @@ fn outside_paths(file: &str, text: &str) -> Vec<OutsidePath> {
 #[test]
 fn the_path_scanner_finds_paths_outside_the_repository() {
     let up3 = "../".repeat(3);
+    // Spelled in two pieces so that this file does not name the folder itself.
     let bad = format!("let d = concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/{up3}{}reference/x\");", "shared/");
     assert_eq!(outside_paths("crates/a/tests/t.rs", &bad).len(), 1, "{bad}");
     let climbs = format!("see {}elsewhere/file", "../".repeat(4));
