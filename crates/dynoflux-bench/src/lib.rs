@@ -52,7 +52,7 @@ pub use matrix::{Experiment, ResolveOptions, RunPlan, Shard, resolve};
 pub use profile::{ExperimentFile, Overrides};
 pub use record::{RunOutcome, RunRecord, RunResult, RunSpec, SCHEMA};
 pub use runner::{Grace, RunnerOptions, RunnerReport, run_experiment};
-pub use store::{ReadMode, merge, read_records};
+pub use store::{PruneReport, ReadMode, merge, prune_trajectories, read_records};
 pub use summary::{Summary, summarize};
 pub use witness::update_witnesses;
 pub use worker::{WorkerRequest, execute};

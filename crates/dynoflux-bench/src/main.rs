@@ -33,7 +33,7 @@ enum Command {
     /// then prints the summary table.
     Run {
         /// `quick` (default: a few instances, all planners, ~6 min on 2 cores),
-        /// `paper` (the full protocol: 25 instances, 20 runs, 180 s) or a profile file.
+        /// `paper` (the full protocol: 25 instances, 20 runs on the exam seeds 1000-1019, 180 s) or a profile file.
         #[arg(long, default_value = "quick")]
         profile: String,
         #[command(flatten)]
@@ -56,6 +56,13 @@ enum Command {
         /// Output file (written atomically; may be one of the inputs).
         #[arg(short, long)]
         output: PathBuf,
+    },
+    /// Keep only the best trajectory per (instance, configuration) of a
+    /// records file and delete the other trajectory files it names (for the
+    /// committed folders under results/published/; the records stay as they are).
+    PruneTrajectories {
+        /// The records file (its trajectories/ folder beside it).
+        records: PathBuf,
     },
     /// Print the summary table of records files.
     Summary {
@@ -95,7 +102,9 @@ struct CommonArgs {
     /// Scenario globs or names (`unicycle1/wait`), comma-separated (default: the profile's).
     #[arg(long, value_delimiter = ',')]
     scenarios: Option<Vec<String>>,
-    /// Runs per (scenario, configuration), seeds 0..N (default: the profile's).
+    /// Runs per (scenario, configuration): the first N of the profile's `seeds`
+    /// (continued upwards if it lists fewer), or seeds 0..N if it gives `runs`
+    /// (default: the profile's).
     #[arg(long)]
     runs: Option<u64>,
     /// Wall-clock limit per run in seconds (default: the profile's).
@@ -182,6 +191,16 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 eprintln!("note: {n}");
             }
             println!("{}: {} records ({} duplicates left out)", output.display(), report.written, report.duplicates);
+            Ok(())
+        }
+        Command::PruneTrajectories { records } => {
+            let report = dynoflux_bench::prune_trajectories(&records)?;
+            println!(
+                "{}: kept {} trajectories (the best per cell), deleted {}",
+                records.display(),
+                report.kept.len(),
+                report.removed.len()
+            );
             Ok(())
         }
         Command::Summary { inputs, long } => {

@@ -215,8 +215,18 @@ impl ExperimentFile {
             self.configs = configs;
         }
         if let Some(r) = o.runs {
-            self.runs = Some(r);
-            self.seeds = None;
+            // A profile that lists its seeds (the published ones list exam
+            // seeds, 1000 and up) keeps the first `r` of them, so that a
+            // shorter run of it never falls back onto the tuning seeds.
+            match self.seeds.take() {
+                Some(s) if r as usize <= s.len() => self.seeds = Some(s[..r as usize].to_vec()),
+                Some(s) => {
+                    let next = s.iter().max().map_or(0, |m| m + 1);
+                    let more = r as usize - s.len();
+                    self.seeds = Some(s.into_iter().chain((next..).take(more)).collect());
+                }
+                None => self.runs = Some(r),
+            }
         }
         if let Some(t) = o.time_limit {
             self.time_limit = t;
@@ -409,6 +419,20 @@ mod tests {
         let f = ExperimentFile::from_toml_str(&format!("{BASE}[params]\nb = 1200\n"), "t.toml").unwrap();
         assert_eq!(f.params["b"], 1200.0);
         assert_eq!(f.seed_list(), vec![0, 1]);
+    }
+
+    #[test]
+    fn fewer_or_more_runs_of_a_profile_with_seeds_stay_on_its_seeds() {
+        let listed = BASE.replace("runs = 2", "seeds = [1000, 1001, 1002]");
+        let mut f = ExperimentFile::from_toml_str(&listed, "t.toml").unwrap();
+        f.apply(&Overrides { runs: Some(2), ..Overrides::default() }, "t.toml").unwrap();
+        assert_eq!(f.seed_list(), vec![1000, 1001]);
+        let mut f = ExperimentFile::from_toml_str(&listed, "t.toml").unwrap();
+        f.apply(&Overrides { runs: Some(5), ..Overrides::default() }, "t.toml").unwrap();
+        assert_eq!(f.seed_list(), vec![1000, 1001, 1002, 1003, 1004]);
+        let mut f = ExperimentFile::from_toml_str(BASE, "t.toml").unwrap();
+        f.apply(&Overrides { runs: Some(3), ..Overrides::default() }, "t.toml").unwrap();
+        assert_eq!(f.seed_list(), vec![0, 1, 2]);
     }
 
     #[test]

@@ -232,6 +232,58 @@ pub fn merge(inputs: &[PathBuf], output: &Path) -> Result<MergeReport, BenchErro
     Ok(report)
 }
 
+/// What [`prune_trajectories`] kept and removed.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct PruneReport {
+    /// Trajectory files kept: one per (scenario, configuration) cell with a
+    /// solved run.
+    pub kept: Vec<PathBuf>,
+    /// Trajectory files deleted.
+    pub removed: Vec<PathBuf>,
+}
+
+/// Keeps, in each (scenario, configuration) cell of a records file, only the
+/// trajectory of its cheapest solved run (lowest `cost_best`; the earlier run
+/// in file order on a tie) and deletes the other trajectory files the records
+/// name. For published experiments, whose folders are committed: the records
+/// stay unchanged (the other solved runs still name their files, which are
+/// then absent; the report draws only the best per cell, and the witness
+/// tool skips missing files with a note). Files the records do not name are
+/// left alone. Missing files are not an error (a second prune does nothing).
+pub fn prune_trajectories(records: &Path) -> Result<PruneReport, BenchError> {
+    let _lock = RecordsLock::acquire(records)?;
+    let loaded = read_records(records, ReadMode::Tolerant)?;
+    let dir = parent_dir(records);
+    let mut best: HashMap<(String, String), usize> = HashMap::new();
+    for (i, r) in loaded.records.iter().enumerate() {
+        let (Some(cost), Some(_)) = (r.result.cost_best, &r.trajectory) else { continue };
+        if r.result.outcome != RunOutcome::Solved {
+            continue;
+        }
+        let key = (r.spec.scenario.clone(), r.spec.config.clone());
+        match best.get(&key) {
+            Some(&j) if loaded.records[j].result.cost_best.is_some_and(|c| c <= cost) => {}
+            _ => {
+                best.insert(key, i);
+            }
+        }
+    }
+    let keep: HashSet<usize> = best.values().copied().collect();
+    let mut report = PruneReport::default();
+    for (i, r) in loaded.records.iter().enumerate() {
+        let Some(t) = &r.trajectory else { continue };
+        let file = dir.join(t);
+        if keep.contains(&i) {
+            report.kept.push(file);
+        } else if file.exists() {
+            std::fs::remove_file(&file).map_err(|e| BenchError::io(&file, "cannot delete", e))?;
+            report.removed.push(file);
+        }
+    }
+    report.kept.sort();
+    Ok(report)
+}
+
 /// The folder a records file's relative trajectory paths start from.
 pub fn parent_dir(path: &Path) -> PathBuf {
     match path.parent() {
@@ -306,6 +358,39 @@ mod tests {
         r.spec.index = seed;
         r.spec.run_id = run_id(&r.spec.scenario, &r.spec.config, seed);
         r
+    }
+
+    #[test]
+    fn pruning_keeps_the_cheapest_trajectory_of_each_cell() {
+        let dir = temp_dir("prune");
+        let path = dir.join("records.jsonl");
+        std::fs::create_dir_all(dir.join("trajectories")).unwrap();
+        let mut records = Vec::new();
+        for (seed, cost, config) in [(0, 11.0, "p"), (1, 9.0, "p"), (2, 9.0, "p"), (3, 20.0, "q")] {
+            let mut r = record(seed);
+            r.spec.config = config.into();
+            r.spec.run_id = run_id(&r.spec.scenario, config, seed);
+            r.result.cost_best = Some(cost);
+            r.result.cost_first = Some(cost);
+            r.result.trace = vec![(1.5, cost)];
+            let name = r.spec.trajectory_file();
+            std::fs::write(dir.join(&name), "{}").unwrap();
+            r.trajectory = Some(name);
+            records.push(r);
+        }
+        let stray = dir.join("trajectories/not-named.json");
+        std::fs::write(&stray, "{}").unwrap();
+        write_records_atomically(&path, &records).unwrap();
+        let report = prune_trajectories(&path).unwrap();
+        let named = |i: usize| dir.join(records[i].trajectory.as_ref().unwrap());
+        let mut kept = vec![named(1), named(3)];
+        kept.sort();
+        assert_eq!(report.kept, kept, "the cheapest of p (the first of a tie) and the only one of q");
+        assert_eq!(report.removed, vec![named(0), named(2)]);
+        assert!(named(1).exists() && named(3).exists() && !named(0).exists() && !named(2).exists());
+        assert!(stray.exists(), "files the records do not name stay");
+        assert_eq!(read_records(&path, ReadMode::Tolerant).unwrap().records, records, "the records are unchanged");
+        assert!(prune_trajectories(&path).unwrap().removed.is_empty(), "a second prune removes nothing");
     }
 
     #[test]

@@ -26,7 +26,15 @@ fn shipped_profiles_resolve_and_quick_fits_its_budget() {
     let (paper, origin) = ExperimentFile::load("paper").unwrap();
     let p = resolve(&paper, &origin, opts).unwrap();
     assert_eq!((p.scenarios.len(), p.seeds.len(), p.time_limit), (25, 20, 180.0));
-    assert_eq!(p.configs.len(), 4);
+    assert!(p.seeds.iter().all(|&s| s >= 1000), "the paper profile runs on exam seeds: {:?}", p.seeds);
+
+    let fidelity = Path::new(env!("CARGO_MANIFEST_DIR")).join("profiles/fidelity.toml");
+    let origin = fidelity.display().to_string();
+    let (file, _) = ExperimentFile::load(&origin).unwrap();
+    let f = resolve(&file, &origin, opts).unwrap();
+    assert_eq!((f.scenarios.len(), f.seeds.len(), f.time_limit, f.stop_at_first_solution), (4, 20, 60.0, true));
+    assert!(f.seeds.iter().all(|&s| s >= 1000), "the fidelity profile runs on exam seeds: {:?}", f.seeds);
+    assert_eq!(p.configs.len(), dynoflux_planners::planner_names().len(), "the paper profile runs every planner");
 }
 
 #[test]

@@ -51,6 +51,10 @@ pub enum ReportError {
         #[source]
         source: rusqlite::Error,
     },
+    /// A generated block of a documentation file is malformed (the message
+    /// names the file and line).
+    #[error("{0}")]
+    Docs(String),
     /// The polars aggregation failed (a bug in this crate, not bad input).
     #[error("aggregation failed: {0}")]
     Polars(#[from] polars::error::PolarsError),

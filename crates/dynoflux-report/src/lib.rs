@@ -36,6 +36,7 @@
 
 pub mod compare;
 pub mod curves;
+pub mod docs;
 pub mod error;
 pub mod grid;
 pub mod html;

@@ -2,7 +2,7 @@
 //! the terminal, LaTeX, CSV), plots, trajectory pictures, sweep and
 //! comparison views and one offline HTML page. `cargo xtask report` runs it.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::Parser;
@@ -25,8 +25,14 @@ use dynoflux_report::{ReportOptions, TableStyle, build_report, load_records};
 #[command(name = "dynoflux-report", version)]
 struct Args {
     /// Record files (JSON Lines); shards and experiments are merged in this order.
-    #[arg(required = true, value_name = "RECORDS")]
+    #[arg(required_unless_present = "docs", value_name = "RECORDS")]
     records: Vec<PathBuf>,
+    /// Instead of a report: rewrite the generated tables of this Markdown
+    /// file (blocks `<!-- generated: VIEW RECORDS... -->` ... `<!-- end
+    /// generated -->`, records relative to the current folder) from their
+    /// committed records.
+    #[arg(long, value_name = "MARKDOWN")]
+    docs: Option<PathBuf>,
     /// Output folder [default: `report` beside the first record file].
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -52,6 +58,18 @@ struct Args {
 
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
+    if let Some(doc) = &args.docs {
+        let text = std::fs::read_to_string(doc).with_context(|| format!("reading {}", doc.display()))?;
+        let new = dynoflux_report::docs::regenerate(&text, Path::new("."), &doc.display().to_string())?;
+        if new == text {
+            println!("{}: up to date", doc.display());
+        } else {
+            dynoflux_records::write_atomic(doc, new.as_bytes())
+                .with_context(|| format!("writing {}", doc.display()))?;
+            println!("{}: tables regenerated", doc.display());
+        }
+        return Ok(());
+    }
     let records = load_records(&args.records)?;
     let baseline = if args.compare.is_empty() { None } else { Some(load_records(&args.compare)?) };
     let options = ReportOptions {
