@@ -99,7 +99,6 @@ pub fn summarize(records: &[Run], config_order: &[String]) -> Result<Summary, Re
     for (column, prefix) in [("t_first", "t1"), ("cost_best", "c")] {
         let values = col(column).filter(solved.clone());
         aggregations.extend([
-            values.clone().mean().alias(format!("{prefix}_mean")),
             values.clone().median().alias(format!("{prefix}_median")),
             values.clone().quantile(lit(0.25), QuantileMethod::Linear).alias(format!("{prefix}_q1")),
             values.quantile(lit(0.75), QuantileMethod::Linear).alias(format!("{prefix}_q3")),
@@ -119,11 +118,10 @@ pub fn summarize(records: &[Run], config_order: &[String]) -> Result<Summary, Re
     let runs = u32_column(&table, "runs")?;
     let successes = u32_column(&table, "successes")?;
     let metric = |prefix: &str| -> Result<Vec<Metric>, ReportError> {
-        let mean = f64_column(&table, &format!("{prefix}_mean"))?;
         let median = f64_column(&table, &format!("{prefix}_median"))?;
         let q1 = f64_column(&table, &format!("{prefix}_q1"))?;
         let q3 = f64_column(&table, &format!("{prefix}_q3"))?;
-        Ok((0..mean.len()).map(|i| Metric { mean: mean[i], median: median[i], q1: q1[i], q3: q3[i] }).collect())
+        Ok((0..median.len()).map(|i| Metric { mean: None, median: median[i], q1: q1[i], q3: q3[i] }).collect())
     };
     let t_first = metric("t1")?;
     let cost = metric("c")?;
@@ -144,10 +142,25 @@ pub fn summarize(records: &[Run], config_order: &[String]) -> Result<Summary, Re
             cost: cost[i],
         });
     }
+    // Means are summed here in record order, not by polars: its parallel
+    // aggregation may add in another order from one run to the next, and a
+    // difference in the last bit can flip a rounded digit of a generated
+    // table (docs/results.md is compared with its records byte for byte).
+    for cell in &mut cells {
+        let of_cell = |r: &&Run| r.solved() && r.spec().scenario == cell.scenario && r.spec().config == cell.config;
+        cell.t_first.mean = ordered_mean(records.iter().filter(of_cell).filter_map(|r| r.result().t_first));
+        cell.cost.mean = ordered_mean(records.iter().filter(of_cell).filter_map(|r| r.result().cost_best));
+    }
     let mut scenarios: Vec<String> = cells.iter().map(|c| c.scenario.clone()).collect();
     scenarios.dedup();
     let configs = order_configs(cells.iter().map(|c| (c.config.as_str(), c.planner.as_str())), config_order);
     Ok(Summary { cells, scenarios, configs })
+}
+
+/// The mean of `values` summed in their order; `None` when there are none.
+fn ordered_mean(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let (sum, n) = values.fold((0.0, 0_u32), |(s, n), v| (s + v, n + 1));
+    (n > 0).then(|| sum / f64::from(n))
 }
 
 /// The distinct configs of `(config, planner)` pairs in column order: those
