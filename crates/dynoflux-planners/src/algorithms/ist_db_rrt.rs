@@ -98,16 +98,7 @@ impl IstDbRrt {
     /// context, and (in an anytime run) shortened with free time.
     fn iteration(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) {
         let p = &self.params;
-        let Some(sample) = ctx.sample(rng) else { return };
-        if let Some((before, upper)) = sample.grown {
-            ctx.add_goal_roots(&mut self.search.trees.reverse, before, upper, rng);
-        }
-        let forward_first = ctx.iterations() % 2 == 1;
-        let best = ctx.best_steps();
-        let improves = |trees: &TreePair, _, ri| best.is_none_or(|best| trees.reverse.root_step(ri) < best);
-        let Some((fi, ri)) = self.search.round(ctx, forward_first, (&sample.q, sample.step), rng, improves) else {
-            return;
-        };
+        let Some((fi, ri)) = self.search.sampled_round(ctx, rng) else { return };
         let trees = &self.search.trees;
         let guess = assemble(ctx.model(), ctx.library(), &trees.forward, fi, &trees.reverse, ri);
         let Some(controls) = repair(ctx, &guess, p.ddp_max_iter) else { return };

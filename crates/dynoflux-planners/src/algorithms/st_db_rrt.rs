@@ -76,17 +76,7 @@ impl Strategy for StDbRrt {
 
     fn search(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) -> Flow {
         let p = &self.params;
-        let Some(sample) = ctx.sample(rng) else { return Flow::Continue };
-        if let Some((before, upper)) = sample.grown {
-            ctx.add_goal_roots(&mut self.search.trees.reverse, before, upper, rng);
-        }
-        let forward_first = ctx.iterations() % 2 == 1;
-        let best = ctx.best_steps();
-        // Only connections whose goal root arrives before the best solution can improve on it.
-        let improves = |trees: &TreePair, _, ri| best.is_none_or(|best| trees.reverse.root_step(ri) < best);
-        let Some((fi, ri)) = self.search.round(ctx, forward_first, (&sample.q, sample.step), rng, improves) else {
-            return Flow::Continue;
-        };
+        let Some((fi, ri)) = self.search.sampled_round(ctx, rng) else { return Flow::Continue };
         let trees = &self.search.trees;
         let guess = assemble(ctx.model(), ctx.library(), &trees.forward, fi, &trees.reverse, ri);
         let Some(first) = repair(ctx, &guess, p.ddp_max_iter).and_then(|controls| ctx.accept(&controls)) else {

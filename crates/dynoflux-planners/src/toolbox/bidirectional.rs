@@ -43,6 +43,27 @@ impl Bidirectional {
         Self { expansion, trees, delta: primitives.delta, connect_steps, reported: HashSet::new() }
     }
 
+    /// One space-time round as ST-Db-RRT makes it: a sample of the
+    /// context's time window (goal roots added first when the window grew),
+    /// then a [`round`](Self::round) that grows the forward tree first on odd
+    /// iterations and the reverse tree first on even ones. Once a solution
+    /// exists, only meetings whose goal root arrives before it count: no other
+    /// can improve on it. Returns the new meeting pair, if any.
+    pub(crate) fn sampled_round(
+        &mut self,
+        ctx: &mut PlanningContext<'_>,
+        rng: &mut ChaCha8Rng,
+    ) -> Option<(NodeId, NodeId)> {
+        let sample = ctx.sample(rng)?;
+        if let Some((before, upper)) = sample.grown {
+            ctx.add_goal_roots(&mut self.trees.reverse, before, upper, rng);
+        }
+        let forward_first = ctx.iterations() % 2 == 1;
+        let best = ctx.best_steps();
+        let improves = |trees: &TreePair, _, ri| best.is_none_or(|best| trees.reverse.root_step(ri) < best);
+        self.round(ctx, forward_first, (&sample.q, sample.step), rng, improves)
+    }
+
     /// One round towards `(target, step)`: the forward tree grows if
     /// `forward_first`, else the reverse tree. Returns the new meeting pair
     /// `(forward node, reverse node)`, if the other tree's nearest
