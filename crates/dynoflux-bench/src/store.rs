@@ -256,10 +256,7 @@ pub fn prune_trajectories(records: &Path) -> Result<PruneReport, BenchError> {
     let dir = parent_dir(records);
     let mut best: HashMap<(String, String), usize> = HashMap::new();
     for (i, r) in loaded.records.iter().enumerate() {
-        let (Some(cost), Some(_)) = (r.result.cost_best, &r.trajectory) else { continue };
-        if r.result.outcome != RunOutcome::Solved {
-            continue;
-        }
+        let (Some(cost), Some(_), true) = (r.result.cost_best, &r.trajectory, r.solved()) else { continue };
         let key = (r.spec.scenario.clone(), r.spec.config.clone());
         match best.get(&key) {
             Some(&j) if loaded.records[j].result.cost_best.is_some_and(|c| c <= cost) => {}

@@ -32,7 +32,7 @@ pub const END: &str = "<!-- end generated -->";
 /// (paths relative to `root`). `origin` names the document in errors.
 pub fn regenerate(doc: &str, root: &Path, origin: &str) -> Result<String, ReportError> {
     let mut out = String::with_capacity(doc.len());
-    let mut lines = doc.split_inclusive('\n').peekable();
+    let mut lines = doc.split_inclusive('\n');
     let mut line_no = 0;
     while let Some(line) = lines.next() {
         line_no += 1;

@@ -142,14 +142,10 @@ pub fn summarize(records: &[Run], config_order: &[String]) -> Result<Summary, Re
             cost: cost[i],
         });
     }
-    // Means are summed here in record order, not by polars: its parallel
-    // aggregation may add in another order from one run to the next, and a
-    // difference in the last bit can flip a rounded digit of a generated
-    // table (docs/results.md is compared with its records byte for byte).
     for cell in &mut cells {
-        let of_cell = |r: &&Run| r.solved() && r.spec().scenario == cell.scenario && r.spec().config == cell.config;
-        cell.t_first.mean = ordered_mean(records.iter().filter(of_cell).filter_map(|r| r.result().t_first));
-        cell.cost.mean = ordered_mean(records.iter().filter(of_cell).filter_map(|r| r.result().cost_best));
+        let of_cell = |r: &&Run| r.spec().scenario == cell.scenario && r.spec().config == cell.config;
+        cell.t_first.mean = solved_mean(records.iter().filter(of_cell), |r| r.result().t_first);
+        cell.cost.mean = solved_mean(records.iter().filter(of_cell), |r| r.result().cost_best);
     }
     let mut scenarios: Vec<String> = cells.iter().map(|c| c.scenario.clone()).collect();
     scenarios.dedup();
@@ -157,10 +153,16 @@ pub fn summarize(records: &[Run], config_order: &[String]) -> Result<Summary, Re
     Ok(Summary { cells, scenarios, configs })
 }
 
-/// The mean of `values` summed in their order; `None` when there are none.
-fn ordered_mean(values: impl Iterator<Item = f64>) -> Option<f64> {
-    let (sum, n) = values.fold((0.0, 0_u32), |(s, n), v| (s + v, n + 1));
-    (n > 0).then(|| sum / f64::from(n))
+/// The mean of `metric` over the solved runs among `runs` (`None` when
+/// none is solved), as [`dynoflux_records::Spread`] computes it: summed in
+/// sorted order, so the same for any order of the runs. Means are not left
+/// to polars: its parallel aggregation may add in another order from one run
+/// to the next, and a difference in the last bit can flip a rounded digit of
+/// a generated table (docs/results.md is compared with its records byte for
+/// byte).
+pub(crate) fn solved_mean<'a>(runs: impl Iterator<Item = &'a Run>, metric: fn(&Run) -> Option<f64>) -> Option<f64> {
+    let values: Vec<f64> = runs.filter(|r| r.solved()).filter_map(metric).collect();
+    dynoflux_records::Spread::of(&values).map(|s| s.mean)
 }
 
 /// The distinct configs of `(config, planner)` pairs in column order: those

@@ -12,7 +12,7 @@ use crate::error::ReportError;
 use crate::grid::{Cell, Grid};
 use crate::plot::{Chart, Series, Shape, XAxis};
 use crate::records::{Run, TagValue};
-use crate::summary::{f64_column, order_configs, str_column, u32_column};
+use crate::summary::{f64_column, order_configs, solved_mean, str_column, u32_column};
 use crate::table::{EMPTY, TableStyle};
 
 /// The numbers of one planner at one value of a swept parameter.
@@ -83,16 +83,13 @@ pub fn sweep_views(records: &[Run], planner_order: &[String]) -> Result<Vec<Swee
         Column::new("t_first".into(), rows.iter().map(|r| r.0.result().t_first).collect::<Vec<_>>()),
         Column::new("cost_best".into(), rows.iter().map(|r| r.0.result().cost_best).collect::<Vec<_>>()),
     ])?;
-    let solved = col("solved");
     let table = frame
         .lazy()
         .group_by([col("robot"), col("tag"), col("value"), col("planner")])
         .agg([
             len().cast(DataType::UInt32).alias("runs"),
-            solved.clone().cast(DataType::UInt32).sum().alias("successes"),
+            col("solved").cast(DataType::UInt32).sum().alias("successes"),
             col("number").first().alias("number"),
-            col("t_first").filter(solved.clone()).mean().alias("t1_mean"),
-            col("cost_best").filter(solved).mean().alias("c_mean"),
         ])
         .sort(["robot", "tag", "number", "value", "planner"], SortMultipleOptions::default().with_nulls_last(true))
         .collect()?;
@@ -104,11 +101,16 @@ pub fn sweep_views(records: &[Run], planner_order: &[String]) -> Result<Vec<Swee
     let planner = str_column(&table, "planner")?;
     let runs = u32_column(&table, "runs")?;
     let successes = u32_column(&table, "successes")?;
-    let t_first = f64_column(&table, "t1_mean")?;
-    let cost = f64_column(&table, "c_mean")?;
 
     let mut views: Vec<SweepView> = Vec::new();
     for i in 0..table.height() {
+        let of_point = |r: &&(&Run, &str, &TagValue)| {
+            r.0.spec().robot == robot[i]
+                && r.1 == tag[i]
+                && r.2.to_string() == value[i]
+                && r.0.spec().planner == planner[i]
+        };
+        let point_runs = || rows.iter().filter(of_point).map(|r| r.0);
         let point = SweepPoint {
             value: value[i].clone(),
             number: number[i],
@@ -116,8 +118,8 @@ pub fn sweep_views(records: &[Run], planner_order: &[String]) -> Result<Vec<Swee
             runs: runs[i],
             successes: successes[i],
             sr: f64::from(successes[i]) / f64::from(runs[i]),
-            t_first: t_first[i],
-            cost: cost[i],
+            t_first: solved_mean(point_runs(), |r| r.result().t_first),
+            cost: solved_mean(point_runs(), |r| r.result().cost_best),
         };
         match views.last_mut() {
             Some(view) if view.robot == robot[i] && view.tag == tag[i] => view.points.push(point),
