@@ -10,7 +10,8 @@
 //! ```
 //!
 //! The first word after `generated:` names the view (`table2`: Table II of
-//! the records; `vs-paper`: our cells beside the paper's Table II), the rest
+//! the records; `vs-paper`: our cells beside the paper's Table II;
+//! `contender`: the fifth planner against the others and `T_lb`), the rest
 //! are records files relative to the repository root (merged like the
 //! report's inputs). [`regenerate`] rewrites every block from its records;
 //! `cargo xtask report --docs docs/results.md` runs it, and a test fails when
@@ -61,9 +62,10 @@ pub fn regenerate(doc: &str, root: &Path, origin: &str) -> Result<String, Report
         let table = match view {
             "table2" => report.table2_markdown(),
             "vs-paper" => report.vs_paper_markdown(),
+            "contender" => report.contender_markdown(),
             other => {
                 return Err(ReportError::Docs(format!(
-                    "{origin}:{line_no}: unknown view `{other}` (known: table2, vs-paper)"
+                    "{origin}:{line_no}: unknown view `{other}` (known: table2, vs-paper, contender)"
                 )));
             }
         };

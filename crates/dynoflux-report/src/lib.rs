@@ -10,6 +10,9 @@
 //!   interval of sr).
 //! - `vs_paper.md`, `vs_paper.csv`: our cells beside the paper's Table II
 //!   (compiled in from `data/paper_table2.csv`), with the ratios of the means.
+//! - `contender.md` (when the contender config ran, by default `ist-db-rrt`):
+//!   per instance its c against the lowest other mean c and the certified
+//!   bound `T_lb`, its median t_1 against ST-Db-RRT's, and its three goals.
 //! - `report.md`: every table (Table II, vs paper, details, sweeps, comparison) in Markdown.
 //! - `plots/<scenario>.cost.svg`, `plots/<scenario>.success.svg`: median best
 //!   cost over all runs (unsolved ones as +inf) over time with its IQR band,
@@ -27,6 +30,7 @@
 //!   the Wilson interval and quantiles are `dynoflux_records::stats`.
 //! - [`table`]: best marks and the Markdown / LaTeX / CSV forms of Table II.
 //! - [`paper`]: the paper's Table II as data and the "vs paper" view.
+//! - [`contender`]: one config (the fifth planner) against the best of the others and `T_lb`.
 //! - [`ompl`]: the OMPL benchmark database (SQLite) for Planner Arena.
 //! - [`curves`], [`plot`]: cost and success over time, SVG charts.
 //! - [`sweep`]: the parameter-sweep views; [`compare`]: two experiments side by side.
@@ -35,6 +39,7 @@
 //! Units: times and costs in seconds (costs are trajectory durations).
 
 pub mod compare;
+pub mod contender;
 pub mod curves;
 pub mod docs;
 pub mod error;
@@ -54,6 +59,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 pub use compare::{ComparisonRow, compare};
+pub use contender::{ContenderRow, ContenderSpec, Goals, contender_rows};
 pub use curves::{InstanceCurves, instance_curves};
 pub use error::ReportError;
 pub use paper::{PaperCell, PaperComparison, compare_with_paper, paper_table2};
@@ -77,6 +83,8 @@ pub struct ReportOptions {
     pub pictures: bool,
     /// The page title.
     pub title: String,
+    /// The contender view's configs and goals.
+    pub contender: ContenderSpec,
 }
 
 impl Default for ReportOptions {
@@ -86,6 +94,7 @@ impl Default for ReportOptions {
             config_order: Vec::new(),
             pictures: true,
             title: "DynoFluxBench report".to_owned(),
+            contender: ContenderSpec::default(),
         }
     }
 }
@@ -108,6 +117,8 @@ pub struct Report {
     pub summary: Summary,
     /// Our cells beside the paper's Table II.
     pub vs_paper: Vec<PaperComparison>,
+    /// The contender view (empty when the contender config did not run).
+    pub contender: Vec<ContenderRow>,
     /// Cost and success over time per instance.
     pub curves: Vec<InstanceCurves>,
     /// The parameter-sweep views (empty without tags).
@@ -131,7 +142,9 @@ pub fn build_report(
     let mut warnings = records.warnings;
     let records = records.records;
     let summary = summarize(&records, &options.config_order)?;
-    let vs_paper = compare_with_paper(&summary, &paper_table2()?);
+    let paper = paper_table2()?;
+    let vs_paper = compare_with_paper(&summary, &paper);
+    let contender = contender_rows(&summary, &records, &paper, &options.contender);
     let curves = instance_curves(&records, &summary.configs);
     let sweeps = sweep_views(&records, &options.config_order)?;
     let baseline = match baseline {
@@ -150,7 +163,18 @@ pub fn build_report(
     } else {
         Vec::new()
     };
-    Ok(Report { records, summary, vs_paper, curves, sweeps, baseline, pictures, warnings, options: options.clone() })
+    Ok(Report {
+        records,
+        summary,
+        vs_paper,
+        contender,
+        curves,
+        sweeps,
+        baseline,
+        pictures,
+        warnings,
+        options: options.clone(),
+    })
 }
 
 impl Report {
@@ -170,6 +194,11 @@ impl Report {
             return "No cell of these records is in the paper's Table II.\n".to_owned();
         }
         format!("{}\n{}\n", paper::paper_grid(&self.vs_paper, self.options.style).to_markdown(), paper::PAPER_NOTE)
+    }
+
+    /// The contender view in Markdown with its tally of the goals.
+    pub fn contender_markdown(&self) -> String {
+        contender::contender_markdown(&self.contender, &self.options.contender, self.options.style)
     }
 
     /// The comparison table in Markdown, if a baseline was given.
@@ -192,6 +221,10 @@ impl Report {
         out.push_str(&self.table2_markdown());
         out.push_str("\n## Against the paper's Table II\n\n");
         out.push_str(&self.vs_paper_markdown());
+        if !self.contender.is_empty() {
+            let _ = writeln!(out, "\n## {} against the others\n", self.options.contender.contender);
+            out.push_str(&self.contender_markdown());
+        }
         out.push_str("\n## Details\n\n");
         out.push_str(DETAILS_NOTE);
         out.push_str("\n\n");
@@ -302,6 +335,9 @@ impl Report {
         write("summary.csv", &table::summary_csv(&self.summary, style))?;
         write("vs_paper.md", &self.vs_paper_markdown())?;
         write("vs_paper.csv", &paper::paper_csv(&self.vs_paper))?;
+        if !self.contender.is_empty() {
+            write("contender.md", &self.contender_markdown())?;
+        }
 
         let table2_html = table::table2_grid(&self.summary, style).to_html();
         sections.push(Section {
@@ -332,6 +368,20 @@ impl Report {
             anchor: "paper".to_owned(),
             body: vs_paper_body,
         });
+        if !self.contender.is_empty() {
+            let spec = &self.options.contender;
+            let text = self.contender_markdown();
+            let tally = text.lines().rev().find(|l| l.starts_with(&spec.contender)).unwrap_or_default();
+            sections.push(Section {
+                title: format!("{} against the others", spec.contender),
+                anchor: "contender".to_owned(),
+                body: format!(
+                    "<p class=\"note\">{}</p>\n{}<p>Also as <a href=\"contender.md\">Markdown</a>.</p>\n",
+                    grid::html_escape(tally),
+                    contender::contender_grid(&self.contender, spec, style).to_html()
+                ),
+            });
+        }
         sections.push(Section {
             title: "Details".to_owned(),
             anchor: "details".to_owned(),

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use clap::Parser;
-use dynoflux_report::{ReportOptions, TableStyle, build_report, load_records};
+use dynoflux_report::{ContenderSpec, Goals, ReportOptions, TableStyle, build_report, load_records};
 
 /// Aggregate run records (dynoflux-run/1 JSON Lines) into a report.
 ///
@@ -51,6 +51,12 @@ struct Args {
     /// Title of the HTML page and report.md.
     #[arg(long, default_value = "DynoFluxBench report")]
     title: String,
+    /// The config of the contender view (against the lowest mean c of all others and the bound T_lb).
+    #[arg(long, default_value = "ist-db-rrt", value_name = "CONFIG")]
+    contender: String,
+    /// The config whose median t_1 bounds the contender's (at most 1.5 x).
+    #[arg(long, default_value = "st-db-rrt", value_name = "CONFIG")]
+    contender_reference: String,
     /// Also write the runs as an OMPL benchmark database (SQLite) to this file, for Planner Arena.
     #[arg(long, value_name = "FILE")]
     ompl_db: Option<PathBuf>,
@@ -77,6 +83,11 @@ fn main() -> anyhow::Result<()> {
         config_order: args.configs,
         pictures: !args.no_pictures,
         title: args.title,
+        contender: ContenderSpec {
+            contender: args.contender,
+            reference: args.contender_reference,
+            goals: Goals::default(),
+        },
     };
     let report = build_report(records, baseline, &options)?;
     for warning in &report.warnings {

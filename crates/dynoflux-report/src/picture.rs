@@ -91,7 +91,7 @@ fn picture(run: &Run) -> Result<String, String> {
 /// The scenario file: as written if absolute, else beside the record file,
 /// then (as the harness writes paths from the repository root) from the
 /// current folder and its ancestors.
-fn scenario_path(run: &Run) -> Option<PathBuf> {
+pub(crate) fn scenario_path(run: &Run) -> Option<PathBuf> {
     if run.spec().scenario_file.is_empty() {
         return None;
     }
