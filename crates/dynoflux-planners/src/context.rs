@@ -450,6 +450,16 @@ impl<'p> PlanningContext<'p> {
         Some(SpaceTimeSample { q, step: (t / model.dt()).round() as i64, grown })
     }
 
+    /// Counts a failed repair of a connection in the window
+    /// ([`TimeWindow::count_failure`] with `limit`); when that grows the
+    /// window, adds goal roots in the new part of it to `reverse`.
+    pub(crate) fn count_window_failure(&mut self, limit: u64, reverse: &mut SpaceTimeTree, rng: &mut ChaCha8Rng) {
+        let window = self.window.as_mut().expect("the planner opened a time window");
+        if let Some((before, upper)) = window.count_failure(limit) {
+            self.add_goal_roots(reverse, before, upper, rng);
+        }
+    }
+
     /// Adds goal roots (the goal state as a root at a grid time) to `tree`
     /// at the window's number of uniformly random times in `[lo, hi]` \[s\],
     /// skipping times at which the goal is occupied. Returns the new roots.

@@ -6,8 +6,17 @@
 //!    computed (`dynoflux_scenario::bound`); the goal window opens at
 //!    `T_lb` instead of the model's heuristic `t_lb(start, goal)`, so goal
 //!    roots are never placed at arrival times no trajectory can reach, and a
-//!    late feasible window (Wait, Elevator) is where the window starts. After
-//!    a solution of cost `c*` the window is `[T_lb, c*)`.
+//!    late feasible window (Wait, Elevator) is where the window starts. A
+//!    lower bound can also lie well below the times the robot can really
+//!    make (a second-order robot that must brake, wait and start again):
+//!    then the trees meet often inside the window and every repaired
+//!    connection fails (the DDP does not converge, or the checker refuses
+//!    its result), each costing a DDP solve, so the batch of `b` samples
+//!    that would grow the window takes minutes. So before the first
+//!    solution, every `grow_after_failures` failed connections also grow
+//!    the window by `f` (with new goal roots in the new part), as an
+//!    exhausted batch does. After a solution of cost `c*` the window is
+//!    `[T_lb, c*)`.
 //! 2. **Free-time repair.** Every repaired connection is shortened by the
 //!    DDP with per-step time scales (`toolbox::repair::free_time`), resampled
 //!    onto the model's grid and polished, instead of ST-Db-RRT's loop of
@@ -53,6 +62,13 @@ crate::parameters! {
         ddp_max_iter: usize = DDP_MAX_ITER,
         /// Rounds of each free-time repair (each shortens by at most half); 0 turns free time off.
         free_time_rounds: usize = ParamSpec::new("rounds", 3.0, 0.0, 10.0),
+        /// Failed connections (the repair failed, or the checker refused its result) before the first
+        /// solution after which the window grows by `f`; 0: only exhausted batches grow it, as in
+        /// ST-Db-RRT.
+        grow_after_failures: usize = ParamSpec::new("connections", 3.0, 0.0, 1000.0),
+        /// 1: the window opens at the certified bound `T_lb`; 0: at the model's `t_lb(start, goal)`, as
+        /// in ST-Db-RRT (an ablation of the first extension).
+        bound_window: usize = ParamSpec::new("on/off", 1.0, 0.0, 1.0),
     }
 }
 
@@ -61,6 +77,8 @@ crate::parameters! {
 pub struct IstDbRrt {
     params: IstDbRrtParams,
     search: Bidirectional,
+    /// The certified arrival-time bound `T_lb` \[s\] (capped at the horizon).
+    t_lb: f64,
 }
 
 impl Strategy for IstDbRrt {
@@ -74,13 +92,13 @@ impl Strategy for IstDbRrt {
         // An unreachable goal leaves nothing to search but the horizon itself.
         let lower = bound.t_lb.min(horizon);
         let mut trees = TreePair::new(SpaceTimeMetric::new(model, params.space_time.lambda, true), model, ctx.start());
-        ctx.open_window_at(&params.space_time, &mut trees.reverse, rng, Some(lower));
+        ctx.open_window_at(&params.space_time, &mut trees.reverse, rng, (params.bound_window == 1).then_some(lower));
         let relax = Relaxation::of(scenario);
         let informed =
             Informed { goal: [ctx.goal()[0], ctx.goal()[1]], goal_radius: relax.goal_radius, speed: relax.speed };
         let expansion = PrimitiveExpansion::new(&params.primitives).with_pruning(informed);
         let search = Bidirectional::new(trees, expansion, &params.primitives, params.connect_steps);
-        Ok(Self { params: *params, search })
+        Ok(Self { params: *params, search, t_lb: lower })
     }
 
     fn search(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) -> Flow {
@@ -101,9 +119,16 @@ impl IstDbRrt {
         let Some((fi, ri)) = self.search.sampled_round(ctx, rng) else { return };
         let trees = &self.search.trees;
         let guess = assemble(ctx.model(), ctx.library(), &trees.forward, fi, &trees.reverse, ri);
-        let Some(controls) = repair(ctx, &guess, p.ddp_max_iter) else { return };
+        let grow_after = p.grow_after_failures as u64;
+        let Some(controls) = repair(ctx, &guess, p.ddp_max_iter) else {
+            ctx.count_window_failure(grow_after, &mut self.search.trees.reverse, rng);
+            return;
+        };
         let before = ctx.best_steps();
-        ctx.accept(&controls);
+        if ctx.accept(&controls).is_none() {
+            // A repair the checker refused (or that misses the goal) failed as well.
+            ctx.count_window_failure(grow_after, &mut self.search.trees.reverse, rng);
+        }
         // Free time from the repaired connection, whether or not it improved
         // on its own: its shortened form may.
         if ctx.anytime() && p.free_time_rounds > 0 && !ctx.time_is_up() {
@@ -116,8 +141,9 @@ impl IstDbRrt {
         if ctx.best_steps() != before
             && let Some(best) = ctx.best()
         {
+            // New goal roots only where an arrival can improve: in [T_lb, c*).
             let cost = best.cost();
-            let (lower, _) = ctx.window_bounds();
+            let lower = ctx.window_bounds().0.max(self.t_lb).min(cost);
             ctx.add_goal_roots(&mut self.search.trees.reverse, lower, cost, rng);
         }
     }

@@ -32,6 +32,8 @@ pub(crate) struct TimeWindow {
     /// Largest upper bound \[s\] the expansion may reach (infinite: no cap).
     pub(crate) horizon: f64,
     drawn: u64,
+    /// Failed repairs since the window last grew (see [`TimeWindow::count_failure`]).
+    failures: u64,
     solved: bool,
 }
 
@@ -55,6 +57,7 @@ impl TimeWindow {
             factor,
             horizon: f64::INFINITY,
             drawn: 0,
+            failures: 0,
             solved: false,
         }
     }
@@ -87,13 +90,36 @@ impl TimeWindow {
     /// batch is exhausted and the window grew (not at the horizon).
     pub(crate) fn count_sample(&mut self) -> Option<(f64, f64)> {
         self.drawn += 1;
-        if !self.solved && self.drawn >= self.batch && self.upper < self.horizon {
-            self.drawn = 0;
-            let old = self.upper;
-            self.upper = (self.upper * self.factor).min(self.horizon);
-            return Some((old, self.upper));
+        if self.drawn >= self.batch { self.grow() } else { None }
+    }
+
+    /// Counts one failed repair of a connection inside the window; after
+    /// `limit` of them since the window last grew (and before a solution),
+    /// the window grows as if its batch were exhausted and `Some((old,
+    /// new))` is returned. `limit = 0` never grows. An informed planner's
+    /// rule: a window opened at a certified lower bound may lie wholly below
+    /// the arrival times the robot can really make, and there the trees meet
+    /// often but every repair fails, which makes samples (and so the batch)
+    /// slow.
+    pub(crate) fn count_failure(&mut self, limit: u64) -> Option<(f64, f64)> {
+        if limit == 0 || self.solved {
+            return None;
         }
-        None
+        self.failures += 1;
+        if self.failures >= limit { self.grow() } else { None }
+    }
+
+    /// Grows the upper bound by `factor` (capped at the horizon) and starts a
+    /// new batch, unless solved or at the horizon.
+    fn grow(&mut self) -> Option<(f64, f64)> {
+        if self.solved || self.upper >= self.horizon {
+            return None;
+        }
+        self.drawn = 0;
+        self.failures = 0;
+        let old = self.upper;
+        self.upper = (self.upper * self.factor).min(self.horizon);
+        Some((old, self.upper))
     }
 
     /// Draws a state uniformly in the world (angles uniform, velocities in
@@ -159,6 +185,31 @@ mod tests {
         for _ in 0..200 {
             assert_eq!(w.count_sample(), None, "no growth after a solution");
         }
+    }
+
+    #[test]
+    fn failed_repairs_grow_the_window_before_a_solution_only() {
+        let m = RobotKind::Unicycle1.model();
+        let (start, goal) = ([0.0, 0.0, 0.0], [4.0, 0.0, 0.0]);
+        let mut w = TimeWindow::new(m.as_ref(), &start, &goal, 1000, 2.0);
+        assert_eq!(w.upper, 16.0);
+        assert_eq!(w.count_failure(0), None, "a limit of 0 never grows");
+        assert_eq!(w.count_failure(3), None);
+        assert_eq!(w.count_failure(3), None);
+        assert_eq!(w.count_failure(3), Some((16.0, 32.0)), "the third failure grows the window");
+        // A growth by the batch starts the failure count again.
+        w.count_failure(3);
+        w.count_failure(3);
+        for _ in 0..999 {
+            assert_eq!(w.count_sample(), None);
+        }
+        assert_eq!(w.count_sample(), Some((32.0, 64.0)));
+        assert_eq!(w.count_failure(3), None, "the count restarted at the batch's growth");
+        w.tighten(20.0);
+        for _ in 0..10 {
+            assert_eq!(w.count_failure(1), None, "no growth after a solution");
+        }
+        assert_eq!(w.upper, 20.0);
     }
 
     #[test]
