@@ -187,6 +187,15 @@ pub fn arrival_lower_bound(scenario: &Scenario, options: &BoundOptions) -> Arriv
     let gap = (metric.point_distance(start, goal) - relax.goal_radius - relax.start_radius).max(0.0);
     let t_free = gap / v;
 
+    // Without obstacles there is nothing for the grid to add to the
+    // free-space limit (a straight line inside the world's rectangle, which
+    // is convex), so it is the bound, and costs nothing to compute.
+    let has_obstacles = world.obstacles().iter().any(|o| !options.static_only || o.is_static());
+    if !has_obstacles {
+        let t_lb = (t_free / dt - 1e-9).ceil().max(0.0) * dt;
+        return ArrivalBound { t_lb, reached: true, t_free, slab: 0.0, cell: 0.0, slabs: 0, grid: [0, 0] };
+    }
+
     // Slab and cell sizes.
     let diagonal = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
     let steps = ((diagonal / (v * options.slabs_per_diagonal.max(1) as f64)) / dt).round().max(1.0) as usize;

@@ -3,7 +3,8 @@
 //!
 //! 1. **Informed arrival times.** Once per run (its time counts towards
 //!    t_1) the certified arrival-time bound `T_lb` of the instance is
-//!    computed (`dynoflux_scenario::bound`); the goal window opens at
+//!    computed (`dynoflux_scenario::bound`, at the coarser
+//!    [`BOUND_RESOLUTION`]); the goal window opens at
 //!    `T_lb` instead of the model's heuristic `t_lb(start, goal)`, so goal
 //!    roots are never placed at arrival times no trajectory can reach, and a
 //!    late feasible window (Wait, Elevator) is where the window starts. A
@@ -72,6 +73,17 @@ crate::parameters! {
     }
 }
 
+/// The resolution of the bound IST-Db-RRT computes in every run (its time
+/// counts in t_1): 16 slabs per world diagonal and 8 cells per slab reach
+/// instead of the defaults' 25 and 10. On the suite it is 3 to 10 times
+/// faster (1 to 8 ms per instance, the rotor elevator 41 ms, on this
+/// machine class) and within 1 % of the default bound on the Wait rooms and
+/// the elevators; it is looser where thin walls fall between its cells (the
+/// bugtrap 6.6 s against 16.0 s, the shortcut 7.5 s against 10.8 s). Any
+/// resolution is sound, so every bound it gives is still certified.
+const BOUND_RESOLUTION: BoundOptions =
+    BoundOptions { horizon: 300.0, slabs_per_diagonal: 16, cells_per_reach: 8, static_only: false };
+
 /// The search state of IST-Db-RRT: ST-Db-RRT's trees with an informed
 /// window and pruning.
 pub struct IstDbRrt {
@@ -88,7 +100,7 @@ impl Strategy for IstDbRrt {
     fn init(params: &IstDbRrtParams, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) -> Result<Self, Refusal> {
         let (model, scenario) = (ctx.model(), ctx.scenario());
         let horizon = params.space_time.horizon;
-        let bound = arrival_lower_bound(scenario, &BoundOptions { horizon, ..BoundOptions::default() });
+        let bound = arrival_lower_bound(scenario, &BoundOptions { horizon, ..BOUND_RESOLUTION });
         // An unreachable goal leaves nothing to search but the horizon itself.
         let lower = bound.t_lb.min(horizon);
         let mut trees = TreePair::new(SpaceTimeMetric::new(model, params.space_time.lambda, true), model, ctx.start());
