@@ -149,6 +149,12 @@ const IN_SET: u8 = 1;
 /// Cell flag: within reach and connected to the current set this slab.
 const CONNECTED: u8 = 2;
 
+/// `t` \[s\] rounded up to the model's grid of `dt` \[s\] (a time a hair
+/// above a grid point, from floating-point noise, stays on it).
+fn up_to_grid(t: f64, dt: f64) -> f64 {
+    (t / dt - 1e-9).ceil().max(0.0) * dt
+}
+
 /// The lower bound on the arrival time of `scenario` (see the module docs).
 ///
 /// ```
@@ -190,10 +196,11 @@ pub fn arrival_lower_bound(scenario: &Scenario, options: &BoundOptions) -> Arriv
     // Without obstacles there is nothing for the grid to add to the
     // free-space limit (a straight line inside the world's rectangle, which
     // is convex), so it is the bound, and costs nothing to compute.
+    // As in the grid search, a goal at or beyond the horizon is not reached.
     let has_obstacles = world.obstacles().iter().any(|o| !options.static_only || o.is_static());
     if !has_obstacles {
-        let t_lb = (t_free / dt - 1e-9).ceil().max(0.0) * dt;
-        return ArrivalBound { t_lb, reached: true, t_free, slab: 0.0, cell: 0.0, slabs: 0, grid: [0, 0] };
+        let (t_lb, reached) = (up_to_grid(t_free, dt), t_free < options.horizon);
+        return ArrivalBound { t_lb, reached, t_free, slab: 0.0, cell: 0.0, slabs: 0, grid: [0, 0] };
     }
 
     // Slab and cell sizes.
@@ -250,7 +257,7 @@ pub fn arrival_lower_bound(scenario: &Scenario, options: &BoundOptions) -> Arriv
     let mut touched: Vec<usize> = Vec::new();
     let mut slabs = 0;
     let finish = |t: f64, reached: bool, slabs: usize| ArrivalBound {
-        t_lb: if t.is_finite() { (t.max(t_free) / dt - 1e-9).ceil().max(0.0) * dt } else { t },
+        t_lb: if t.is_finite() { up_to_grid(t.max(t_free), dt) } else { t },
         reached,
         t_free,
         slab: tau,

@@ -131,16 +131,13 @@ impl IstDbRrt {
         let Some((fi, ri)) = self.search.sampled_round(ctx, rng) else { return };
         let trees = &self.search.trees;
         let guess = assemble(ctx.model(), ctx.library(), &trees.forward, fi, &trees.reverse, ri);
-        let grow_after = p.grow_after_failures as u64;
-        let Some(controls) = repair(ctx, &guess, p.ddp_max_iter) else {
-            ctx.count_window_failure(grow_after, &mut self.search.trees.reverse, rng);
-            return;
-        };
         let before = ctx.best_steps();
-        if ctx.accept(&controls).is_none() {
-            // A repair the checker refused (or that misses the goal) failed as well.
-            ctx.count_window_failure(grow_after, &mut self.search.trees.reverse, rng);
+        let repaired = repair(ctx, &guess, p.ddp_max_iter);
+        // A connection fails when its repair fails or the checker refuses the result.
+        if repaired.as_deref().and_then(|controls| ctx.accept(controls)).is_none() {
+            ctx.count_window_failure(p.grow_after_failures as u64, &mut self.search.trees.reverse, rng);
         }
+        let Some(controls) = repaired else { return };
         // Free time from the repaired connection, whether or not it improved
         // on its own: its shortened form may.
         if ctx.anytime() && p.free_time_rounds > 0 && !ctx.time_is_up() {
