@@ -18,7 +18,6 @@
 //! stays empty. Invariant: the view only reads the summary and the scenario
 //! files; it never changes a number of Table II.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use dynoflux_scenario::Scenario;
@@ -131,7 +130,6 @@ pub fn contender_rows(
     paper: &[PaperCell],
     spec: &ContenderSpec,
 ) -> Vec<ContenderRow> {
-    let mut bounds: BTreeMap<&str, Option<f64>> = BTreeMap::new();
     let mut rows = Vec::new();
     for scenario in &summary.scenarios {
         let Some(cell) = summary.cell(scenario, &spec.contender) else { continue };
@@ -144,11 +142,10 @@ pub fn contender_rows(
         let reference_t1 = summary.cell(scenario, &spec.reference).and_then(|c| c.t_first.median);
         let of_paper = || paper.iter().filter(|p| &p.instance == scenario);
         let paper_best = of_paper().filter_map(|p| p.cost).min_by(f64::total_cmp);
-        let t_lb = *bounds.entry(scenario.as_str()).or_insert_with(|| bound_of(records, scenario));
         rows.push(ContenderRow {
             scenario: scenario.clone(),
             paper_row: of_paper().map(|p| p.row).next(),
-            t_lb,
+            t_lb: bound_of(records, scenario),
             cell: cell.clone(),
             best_other,
             paper_best,
@@ -221,21 +218,13 @@ pub fn contender_grid(rows: &[ContenderRow], spec: &ContenderSpec, style: TableS
     grid
 }
 
-/// The table in Markdown with the tally of each goal and how to read it.
-pub fn contender_markdown(rows: &[ContenderRow], spec: &ContenderSpec, style: TableStyle) -> String {
-    if rows.is_empty() {
-        return format!("No run of `{}` in these records.\n", spec.contender);
-    }
+/// One line counting the instances that meet each goal.
+pub fn contender_tally(rows: &[ContenderRow], spec: &ContenderSpec) -> String {
     let goals = &spec.goals;
     let count = |ok: &dyn Fn(&ContenderRow) -> bool| rows.iter().filter(|r| ok(r)).count();
-    let mut out = contender_grid(rows, spec, style).to_markdown();
-    let _ = write!(
-        out,
-        "\n{contender} on {n} instances: sr = 1 on {sr}; mean c at or below the lowest mean c of every other config \
-         (a tie within {tie} % counts) on {cost}; median t_1 at most {factor} x {reference}'s on {speed}.\n\n\
-         c: the best cost at the end of each run; means and medians over the successful runs. T_lb: the certified \
-         arrival-time bound of the scenario file (`dynoflux scenario bound`), a lower bound on every solution's c, so \
-         c / T_lb >= 1 and its distance from 1 is what any planner could still gain. Bold yes: the goal holds.\n",
+    format!(
+        "{contender} on {n} instances: sr = 1 on {sr}; mean c at or below the lowest mean c of every other config \
+         (a tie within {tie} % counts) on {cost}; median t_1 at most {factor} x {reference}'s on {speed}.",
         contender = spec.contender,
         reference = spec.reference,
         n = rows.len(),
@@ -244,6 +233,22 @@ pub fn contender_markdown(rows: &[ContenderRow], spec: &ContenderSpec, style: Ta
         speed = count(&|r| r.speed_goal(goals)),
         tie = goals.cost_tie * 100.0,
         factor = goals.speed_factor,
+    )
+}
+
+/// The table in Markdown with the tally of each goal and how to read it.
+pub fn contender_markdown(rows: &[ContenderRow], spec: &ContenderSpec, style: TableStyle) -> String {
+    if rows.is_empty() {
+        return format!("No run of `{}` in these records.\n", spec.contender);
+    }
+    let mut out = contender_grid(rows, spec, style).to_markdown();
+    let _ = write!(
+        out,
+        "\n{}\n\n\
+         c: the best cost at the end of each run; means and medians over the successful runs. T_lb: the certified \
+         arrival-time bound of the scenario file (`dynoflux scenario bound`), a lower bound on every solution's c, so \
+         c / T_lb >= 1 and its distance from 1 is what any planner could still gain. Bold yes: the goal holds.\n",
+        contender_tally(rows, spec)
     );
     out
 }

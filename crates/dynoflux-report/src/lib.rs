@@ -370,14 +370,13 @@ impl Report {
         });
         if !self.contender.is_empty() {
             let spec = &self.options.contender;
-            let text = self.contender_markdown();
-            let tally = text.lines().rev().find(|l| l.starts_with(&spec.contender)).unwrap_or_default();
+            let tally = contender::contender_tally(&self.contender, spec);
             sections.push(Section {
                 title: format!("{} against the others", spec.contender),
                 anchor: "contender".to_owned(),
                 body: format!(
                     "<p class=\"note\">{}</p>\n{}<p>Also as <a href=\"contender.md\">Markdown</a>.</p>\n",
-                    grid::html_escape(tally),
+                    grid::html_escape(&tally),
                     contender::contender_grid(&self.contender, spec, style).to_html()
                 ),
             });
