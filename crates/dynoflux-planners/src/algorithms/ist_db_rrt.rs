@@ -26,8 +26,13 @@
 //!    growing, but a forward node whose time plus a lower bound on the time
 //!    to the goal (the point relaxation's free-space time) reaches `c*`, and
 //!    a reverse node whose goal root does not arrive before `c*`, are not
-//!    added; every new connection is repaired with free time. Rewiring in
-//!    space-time was not built (docs/results.md).
+//!    added, and after every new solution the nodes already in the trees
+//!    that fail the same rules are removed with their subtrees (otherwise
+//!    they stay the nearest neighbours of most samples, every primitive
+//!    applied to them is pruned, and the trees stop growing). Every new
+//!    connection is repaired with free time. Rewiring in space-time was not
+//!    built, and restarting the trees after a solution was measured and
+//!    dropped (docs/results.md).
 //!
 //! Invariant: as every planner, it hands candidates to the context, which
 //! alone makes checked solutions; all randomness comes from the run's RNG.
@@ -45,7 +50,7 @@ use crate::strategy::{Flow, Strategy};
 use crate::toolbox::bidirectional::Bidirectional;
 use crate::toolbox::expand::{Informed, PrimitiveExpansion};
 use crate::toolbox::repair::{assemble, free_time, repair};
-use crate::toolbox::tree::{SpaceTimeMetric, TreePair};
+use crate::toolbox::tree::{SpaceTimeMetric, SpaceTimeTree, TreePair};
 
 crate::parameters! {
     /// The parameters of IST-Db-RRT: ST-Db-RRT's, and the free-time repair's rounds.
@@ -70,6 +75,9 @@ crate::parameters! {
         /// 1: the window opens at the certified bound `T_lb`; 0: at the model's `t_lb(start, goal)`, as
         /// in ST-Db-RRT (an ablation of the first extension).
         bound_window: usize = ParamSpec::new("on/off", 1.0, 0.0, 1.0),
+        /// 1: after each new solution the nodes that can no longer improve on it are removed from both
+        /// trees (with their subtrees); 0: they stay and only new nodes are pruned (an ablation).
+        prune_trees: usize = ParamSpec::new("on/off", 1.0, 0.0, 1.0),
     }
 }
 
@@ -88,9 +96,11 @@ const BOUND_RESOLUTION: BoundOptions =
 /// window and pruning.
 pub struct IstDbRrt {
     params: IstDbRrtParams,
-    search: Bidirectional,
+    pub(crate) search: Bidirectional,
     /// The certified arrival-time bound `T_lb` \[s\] (capped at the horizon).
     t_lb: f64,
+    /// The lower bound on the time to the goal that prunes the trees.
+    pub(crate) informed: Informed,
 }
 
 impl Strategy for IstDbRrt {
@@ -108,9 +118,8 @@ impl Strategy for IstDbRrt {
         let relax = Relaxation::of(scenario);
         let informed =
             Informed { goal: [ctx.goal()[0], ctx.goal()[1]], goal_radius: relax.goal_radius, speed: relax.speed };
-        let expansion = PrimitiveExpansion::new(&params.primitives).with_pruning(informed);
-        let search = Bidirectional::new(trees, expansion, &params.primitives, params.connect_steps);
-        Ok(Self { params: *params, search, t_lb: lower })
+        let search = Self::bidirectional(params, informed, trees);
+        Ok(Self { params: *params, search, t_lb: lower, informed })
     }
 
     fn search(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) -> Flow {
@@ -152,8 +161,32 @@ impl IstDbRrt {
         {
             // New goal roots only where an arrival can improve: in [T_lb, c*).
             let cost = best.cost();
+            if p.prune_trees == 1 {
+                self.prune(ctx);
+            }
             let lower = ctx.window_bounds().0.max(self.t_lb).min(cost);
             ctx.add_goal_roots(&mut self.search.trees.reverse, lower, cost, rng);
         }
+    }
+
+    /// The bidirectional search over `trees` with the informed pruning.
+    fn bidirectional(params: &IstDbRrtParams, informed: Informed, trees: TreePair) -> Bidirectional {
+        let expansion = PrimitiveExpansion::new(&params.primitives).with_pruning(informed);
+        Bidirectional::new(trees, expansion, &params.primitives, params.connect_steps)
+    }
+
+    /// Removes from both trees what can no longer improve on the best
+    /// solution: forward nodes whose time plus the lower bound to the goal
+    /// reaches its arrival, reverse nodes whose goal root does not arrive
+    /// before it (the rules new nodes already follow, [`Informed`]). Without
+    /// it the nearest neighbours of most samples are such nodes, every
+    /// primitive applied to them is pruned, and the trees stop growing.
+    fn prune(&mut self, ctx: &PlanningContext<'_>) {
+        let Some(best) = ctx.best_steps() else { return };
+        let (informed, dt) = (self.informed, ctx.model().dt());
+        let promising = |tree: &SpaceTimeTree, i| informed.can_improve(tree.q(i), tree.step(i), dt, best);
+        let arrives_earlier = |tree: &SpaceTimeTree, i| tree.root_step(i) < best;
+        // An index that cannot be rebuilt leaves that tree unpruned, as before.
+        let _ = self.search.prune(promising, arrives_earlier);
     }
 }

@@ -9,6 +9,7 @@ use dynoflux_scenario::Scenario;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 
+use super::ist_db_rrt::IstDbRrt;
 use super::kist::Kist;
 use super::st_gbrrt::{StGbrrt, default_r_max};
 use crate::context::Outcome;
@@ -89,4 +90,42 @@ fn the_heuristic_radius_defaults_per_robot() {
     assert_eq!(default_r_max(RobotKind::PlanarRotor.model().as_ref()), 1.0);
     let planner = StrategyPlanner::<StGbrrt>::default();
     assert_eq!(planner.params().get("r_max"), Some(0.0), "0 stands for the robot's default");
+}
+
+/// After IST-Db-RRT's anytime phase, no node left in its trees is one that
+/// can no longer improve on the best solution (forward: time plus the lower
+/// bound to the goal reaches its arrival; reverse: a goal root at or after
+/// it); without the pruning of existing nodes (`prune_trees = 0`) many are.
+#[test]
+fn ist_db_rrt_trees_hold_only_nodes_that_can_improve() {
+    let sc = scenario("empty");
+    let lib = library(&sc, 300);
+    let problem = Problem { scenario: &sc, model: sc.model(), library: &lib };
+    let dt = sc.model().dt();
+    let (mut hopeless_without, mut solved) = (0, 0);
+    for prune in [1.0, 0.0] {
+        let mut planner = StrategyPlanner::<IstDbRrt>::default();
+        planner.set_param("prune_trees", prune).unwrap();
+        for seed in 0..4 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let (out, ist) = planner.run(&problem, &Termination::iterations(15_000), &mut rng);
+            let ist = ist.expect("a valid problem is searched");
+            let Some(best) = out.best().map(|b| b.steps() as i64) else { continue };
+            solved += 1;
+            let (forward, reverse) = (&ist.search.trees.forward, &ist.search.trees.reverse);
+            let hopeless = forward
+                .ids_from(0)
+                .filter(|&i| !ist.informed.can_improve(forward.q(i), forward.step(i), dt, best))
+                .count()
+                + reverse.ids_from(0).filter(|&i| reverse.root_step(i) > best).count();
+            if prune == 1.0 {
+                assert_eq!(hopeless, 0, "seed {seed}: {hopeless} nodes that cannot improve on {best} steps");
+                assert!(!forward.is_empty() && !reverse.is_empty(), "seed {seed}: the trees are empty");
+            } else {
+                hopeless_without += hopeless;
+            }
+        }
+    }
+    assert!(solved >= 6, "solved {solved} of 8 runs");
+    assert!(hopeless_without > 0, "without pruning the trees keep hopeless nodes (the check can fail)");
 }

@@ -14,7 +14,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::context::PlanningContext;
 use crate::params::PrimitiveParams;
 use crate::toolbox::expand::{Policy, PrimitiveExpansion};
-use crate::toolbox::tree::{NodeId, TreePair};
+use crate::toolbox::tree::{NodeId, SpaceTimeTree, TreeError, TreePair};
 
 /// A start tree and a goal tree grown towards each other with primitives.
 pub(crate) struct Bidirectional {
@@ -62,6 +62,27 @@ impl Bidirectional {
         let best = ctx.best_steps();
         let improves = |trees: &TreePair, _, ri| best.is_none_or(|best| trees.reverse.root_step(ri) < best);
         self.round(ctx, forward_first, (&sample.q, sample.step), rng, improves)
+    }
+
+    /// Drops the nodes of both trees that `keep_forward` and `keep_reverse`
+    /// refuse, with their subtrees (see [`SpaceTimeTree::retain`]); the
+    /// remembered meeting pairs follow the new ids, and pairs with a dropped
+    /// node are forgotten. A tree whose index cannot be rebuilt stays as it
+    /// was (the error is returned; the search can go on).
+    pub(crate) fn prune(
+        &mut self,
+        keep_forward: impl Fn(&SpaceTimeTree, NodeId) -> bool,
+        keep_reverse: impl Fn(&SpaceTimeTree, NodeId) -> bool,
+    ) -> Result<(), TreeError> {
+        let forward = self.trees.forward.retain(keep_forward);
+        let reverse = self.trees.reverse.retain(keep_reverse);
+        let new_id = |map: &Result<Vec<Option<NodeId>>, TreeError>, i: NodeId| match map {
+            Ok(map) => map[i.index()],
+            Err(_) => Some(i),
+        };
+        self.reported =
+            self.reported.iter().filter_map(|&(f, r)| Some((new_id(&forward, f)?, new_id(&reverse, r)?))).collect();
+        forward.and(reverse).map(|_| ())
     }
 
     /// One round towards `(target, step)`: the forward tree grows if

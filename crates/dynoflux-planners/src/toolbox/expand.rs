@@ -82,6 +82,13 @@ impl Informed {
         };
         (d - self.goal_radius).max(0.0) / self.speed.value()
     }
+
+    /// Whether a forward node at `step` (steps of `dt` \[s\]) in state `q`
+    /// can still arrive before `best` steps, by [`time_to_goal`](Self::time_to_goal).
+    pub(crate) fn can_improve(&self, q: &[f64], step: i64, dt: f64, best: i64) -> bool {
+        let to_go = (self.time_to_goal(q) / dt - 1e-9).ceil() as i64;
+        step + to_go < best
+    }
 }
 
 /// An applied primitive before it becomes a node.
@@ -170,10 +177,7 @@ impl PrimitiveExpansion {
                 }
                 if let (Some(informed), Some(best)) = (&self.informed, ctx.best_steps()) {
                     let hopeless = match direction {
-                        TreeDirection::Forward => {
-                            let to_go = (informed.time_to_goal(&c.landing) / model.dt() - 1e-9).ceil() as i64;
-                            c.step + to_go >= best
-                        }
+                        TreeDirection::Forward => !informed.can_improve(&c.landing, c.step, model.dt(), best),
                         TreeDirection::Reverse => tree.root_step(nb) >= best,
                     };
                     if hopeless {

@@ -198,8 +198,9 @@ macro_rules! kd {
 kd!(K3 = 3, K4 = 4, K5 = 5, K6 = 6, K7 = 7, K8 = 8, K9 = 9);
 
 /// A space-time tree: nodes, the rollout controls of its feasible edges, and
-/// the nearest-neighbour index over the nodes. Nodes are only added, never
-/// removed, so the index always holds exactly the nodes.
+/// the nearest-neighbour index over the nodes. Nodes are added one by one
+/// and removed only all at once by [`retain`](Self::retain), which rebuilds
+/// the index, so the index always holds exactly the nodes.
 pub(crate) struct SpaceTimeTree {
     direction: TreeDirection,
     /// All nodes; index = node id.
@@ -417,6 +418,43 @@ impl SpaceTimeTree {
         best.map(|(d, i)| (i, d))
     }
 
+    /// Keeps the nodes that `keep` accepts and whose parent is kept (a root
+    /// needs only `keep`), drops the others, renumbers the kept ones in
+    /// their insertion order and rebuilds the nearest-neighbour index.
+    /// Returns the new id of every old node (`None`: dropped), indexed by the
+    /// old id. The rollout controls of dropped edges stay in the buffer
+    /// (kept edges still point into it); the tree only shrinks in nodes.
+    pub(crate) fn retain(&mut self, keep: impl Fn(&Self, NodeId) -> bool) -> Result<Vec<Option<NodeId>>, TreeError> {
+        let mut map: Vec<Option<NodeId>> = Vec::with_capacity(self.nodes.len());
+        let mut kept: Vec<Node> = Vec::new();
+        for (i, node) in self.nodes.iter().enumerate() {
+            let parent = node.parent.map(|p| map[p.index()]);
+            let new = match parent {
+                Some(None) => None,
+                _ if !keep(self, NodeId(i as u32)) => None,
+                parent => {
+                    let id = NodeId(kept.len() as u32);
+                    let root = match parent.flatten() {
+                        Some(_) => map[node.root.index()].expect("a kept node's root is kept"),
+                        None => id,
+                    };
+                    kept.push(Node { parent: parent.flatten(), root, ..node.clone() });
+                    Some(id)
+                }
+            };
+            map.push(new);
+        }
+        let mut kd = Kd::new(self.metric.dims());
+        let mut e = [0.0; 9];
+        for (i, node) in kept.iter().enumerate() {
+            self.metric.embed(&node.q[..self.nx], node.step, i as f64 * 1e-12, &mut e);
+            kd.add(&e, i as u32).map_err(|reason| TreeError { node: i as u32, reason })?;
+        }
+        self.nodes = kept;
+        self.kd = kd;
+        Ok(map)
+    }
+
     /// Node ids from `i` up to its root, `i` first.
     pub(crate) fn branch(&self, mut i: NodeId) -> Vec<NodeId> {
         let mut out = vec![i];
@@ -530,6 +568,42 @@ mod tests {
         let (_, d) = naive.nearest_any(m.as_ref(), &q, 50).unwrap();
         assert!(d < 0.5 * delta);
         assert_eq!(naive.metric().lambda(), 0.0);
+    }
+
+    #[test]
+    fn retain_drops_subtrees_renumbers_and_reindexes() {
+        let m = RobotKind::Unicycle1.model();
+        let mut t = SpaceTimeTree::new(TreeDirection::Forward, SpaceTimeMetric::new(m.as_ref(), 0.2, true), m.as_ref());
+        let u = |v: f64| [v, 0.0].repeat(10);
+        let a = t.add(&[0.0, 0.0, 0.0], 0, None, Edge::Root).unwrap();
+        let b = t.add_rollout(&[1.0, 0.0, 0.0], 10, a, &u(0.1)).unwrap();
+        let d = t.add_rollout(&[0.0, 1.0, 0.0], 10, a, &u(0.2)).unwrap();
+        let _c = t.add_rollout(&[2.0, 0.0, 0.0], 20, b, &u(0.3)).unwrap();
+        let _e = t.add_rollout(&[0.0, 2.0, 0.0], 20, d, &u(0.4)).unwrap();
+        let f = t.add(&[5.0, 5.0, 0.0], 0, None, Edge::Root).unwrap();
+        let _g = t.add_rollout(&[5.0, 6.0, 0.0], 10, f, &u(0.5)).unwrap();
+        // Drop d and f: e and g go with them although `keep` accepts them.
+        let map = t.retain(|_, i| i != d && i != f).unwrap();
+        let kept: Vec<Option<u32>> = map.iter().map(|n| n.map(|n| n.0)).collect();
+        assert_eq!(kept, vec![Some(0), Some(1), None, Some(2), None, None, None]);
+        assert_eq!(t.len(), 3);
+        let (na, nb, nc) = (NodeId(0), NodeId(1), NodeId(2));
+        assert_eq!(t.parent(nc), Some(nb));
+        assert_eq!(t.parent(nb), Some(na));
+        assert_eq!((t.root(nc), t.root(na)), (na, na));
+        assert_eq!((t.q(nc), t.step(nc)), (&[2.0, 0.0, 0.0][..], 20));
+        // The kept edges still find their controls.
+        assert_eq!(t.rollout_controls(nc), Some(&u(0.3)[..]));
+        assert_eq!(t.branch_controls(nc), Some([u(0.1), u(0.3)].concat()));
+        // The index holds exactly the kept nodes: near e's place, the nearest is a kept node.
+        let (near, _) = t.nearest_any(m.as_ref(), &[0.0, 2.0, 0.0], 20).unwrap();
+        assert!(near.index() < 3);
+        let mut out = Vec::new();
+        t.nearest_consistent(m.as_ref(), &[5.0, 6.5, 0.0], 200, 5, &mut out);
+        assert!(out.iter().all(|i| i.index() < 3), "{out:?}");
+        // New nodes continue the numbering.
+        let h = t.add_rollout(&[3.0, 0.0, 0.0], 30, nc, &u(0.6)).unwrap();
+        assert_eq!((h.0, t.root(h)), (3, na));
     }
 
     #[test]
