@@ -11,6 +11,7 @@
 //!
 //! The first word after `generated:` names the view (`table2`: Table II of
 //! the records; `vs-paper`: our cells beside the paper's Table II;
+//! `vs-paper-verdicts`: the same in words, per configuration;
 //! `contender`: the fifth planner against the others and `T_lb`), the rest
 //! are records files relative to the repository root (merged like the
 //! report's inputs). [`regenerate`] rewrites every block from its records;
@@ -62,10 +63,11 @@ pub fn regenerate(doc: &str, root: &Path, origin: &str) -> Result<String, Report
         let table = match view {
             "table2" => report.table2_markdown(),
             "vs-paper" => report.vs_paper_markdown(),
+            "vs-paper-verdicts" => report.vs_paper_verdicts_markdown(),
             "contender" => report.contender_markdown(),
             other => {
                 return Err(ReportError::Docs(format!(
-                    "{origin}:{line_no}: unknown view `{other}` (known: table2, vs-paper, contender)"
+                    "{origin}:{line_no}: unknown view `{other}` (known: table2, vs-paper, vs-paper-verdicts, contender)"
                 )));
             }
         };

@@ -196,6 +196,12 @@ impl Report {
         format!("{}\n{}\n", paper::paper_grid(&self.vs_paper, self.options.style).to_markdown(), paper::PAPER_NOTE)
     }
 
+    /// The "vs paper" view in words, per configuration
+    /// ([`paper::paper_verdicts_markdown`]).
+    pub fn vs_paper_verdicts_markdown(&self) -> String {
+        paper::paper_verdicts_markdown(&self.vs_paper, &self.summary.configs)
+    }
+
     /// The contender view in Markdown with its tally of the goals.
     pub fn contender_markdown(&self) -> String {
         contender::contender_markdown(&self.contender, &self.options.contender, self.options.style)

@@ -223,6 +223,62 @@ pub fn paper_csv(rows: &[PaperComparison]) -> String {
     out
 }
 
+/// A mean ratio (ours / paper) beyond this factor either way counts as
+/// above or below the paper in [`paper_verdicts_markdown`]; closer is "near".
+pub const VERDICT_MARGIN: f64 = 1.1;
+
+/// The view in words, one item per configuration (in `configs` order): on
+/// how many instances the paper's sr lies inside our Wilson interval and
+/// where it lies above or below it, and where our mean t_1 and mean c are
+/// more than [`VERDICT_MARGIN`] times below or above the paper's (ratios of
+/// means over successful runs), with the median of those ratios. Generated
+/// from the same rows as the table, so that the per-instance comparison in
+/// docs/results.md is never typed.
+pub fn paper_verdicts_markdown(rows: &[PaperComparison], configs: &[String]) -> String {
+    let instances = |n: usize| if n == 1 { "1 instance".to_owned() } else { format!("{n} instances") };
+    let mut out = String::new();
+    for config in configs {
+        let mine: Vec<&PaperComparison> = rows.iter().filter(|r| &r.ours.config == config).collect();
+        if mine.is_empty() {
+            continue;
+        }
+        let names = |pick: &dyn Fn(&PaperComparison) -> bool| {
+            let list: Vec<&str> = mine.iter().filter(|r| pick(r)).map(|r| r.ours.scenario.as_str()).collect();
+            if list.is_empty() { "none".to_owned() } else { format!("{} ({})", list.len(), list.join(", ")) }
+        };
+        let ratio_text = |what: &str, ratio: &dyn Fn(&PaperComparison) -> Option<f64>| {
+            let mut values: Vec<f64> = mine.iter().filter_map(|r| ratio(r)).collect();
+            if values.is_empty() {
+                return format!("mean {what}: no instance where both have a successful run");
+            }
+            values.sort_by(f64::total_cmp);
+            let median = dynoflux_records::stats::quantile_sorted(&values, 0.5).unwrap_or(f64::NAN);
+            format!(
+                "mean {what} on {} with both solved, median ratio ours/paper {median:.2}; more than \
+                 {VERDICT_MARGIN} x below the paper's: {}; more than {VERDICT_MARGIN} x above: {}",
+                instances(values.len()),
+                names(&|r| ratio(r).is_some_and(|x| x * VERDICT_MARGIN < 1.0)),
+                names(&|r| ratio(r).is_some_and(|x| x > VERDICT_MARGIN)),
+            )
+        };
+        let inside = mine.iter().filter(|r| r.paper_sr_inside()).count();
+        let _ = writeln!(
+            out,
+            "- **{config}** ({}). sr: the paper's inside our interval on {inside}; ours above the \
+             paper's: {}; below: {}. {}. {}.",
+            instances(mine.len()),
+            names(&|r| !r.paper_sr_inside() && r.paper.sr < r.ours.sr),
+            names(&|r| !r.paper_sr_inside() && r.paper.sr > r.ours.sr),
+            ratio_text("t_1", &|r| r.t_first_ratio),
+            ratio_text("c", &|r| r.cost_ratio),
+        );
+    }
+    if out.is_empty() {
+        out.push_str("No cell of these records is in the paper's Table II.\n");
+    }
+    out
+}
+
 /// How to read the view (Markdown, HTML).
 pub const PAPER_NOTE: &str = "Ours: sr with its Wilson 95 % interval, and mean and median of t_1 and c over our \
     successful runs. Paper: Table II (180 s per run, 20 runs per cell; sr, mean t_1 and mean c over its successful \

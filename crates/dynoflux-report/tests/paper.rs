@@ -7,7 +7,7 @@ use std::collections::BTreeSet;
 use std::path::Path;
 
 use common::{record, runs, solved};
-use dynoflux_report::paper::{PAPER_PLANNERS, paper_csv, paper_grid, parse_paper_csv};
+use dynoflux_report::paper::{PAPER_PLANNERS, paper_csv, paper_grid, paper_verdicts_markdown, parse_paper_csv};
 use dynoflux_report::table::{TableStyle, table2_grid};
 use dynoflux_report::{compare_with_paper, paper_table2, summarize};
 
@@ -179,4 +179,41 @@ fn tables_follow_the_paper_planner_order_then_the_others() {
     // Configs asked for first come first, the rest keep the paper's order.
     let summary = summarize(&runs(&records), &["ist-db-rrt".to_owned(), "kist".to_owned()]).unwrap();
     assert_eq!(summary.configs, ["ist-db-rrt", "kist", "naive-db-rrt", "st-db-rrt", "st-gbrrt"]);
+}
+
+/// The view in words counts and names the same cells as the table: sr
+/// outside the interval on either side, and mean ratios beyond 1.1 x.
+#[test]
+fn the_verdicts_name_the_instances_above_and_below_the_paper() {
+    // Paper row 01 (unicycle1/empty), ST-Db-RRT: c 14.7, t_1 0.5, sr 1.0; KIST: c 15.1, t_1 1.1, sr 1.0.
+    // Row 08 (unicycle1/wait), ST-Db-RRT: c 39.4, t_1 2.0, sr 1.0; KIST: c 39.1, t_1 32.2, sr 0.7.
+    let mut records = Vec::new();
+    for seed in 0..20 {
+        // ST-Db-RRT: empty at t_1 0.5 (ratio 1) and c 20 (1.36 x above); wait solved 2 of 20 (below the paper's 1.0).
+        records.push(record("unicycle1/empty", "st-db-rrt", seed, solved(&[(0.5, 20.0)])));
+        let wait = (seed < 2).then(|| solved(&[(1.0, 39.4)])).flatten();
+        records.push(record("unicycle1/wait", "st-db-rrt", seed, wait));
+        // KIST: empty at c 15.1 (near), t_1 0.11 (10 x below); wait solved 20/20 (Wilson low 0.84: above
+        // the paper's 0.7), t_1 3.22 (10 x below), c 30 (below).
+        records.push(record("unicycle1/empty", "kist", seed, solved(&[(0.11, 15.1)])));
+        records.push(record("unicycle1/wait", "kist", seed, solved(&[(3.22, 30.0)])));
+    }
+    let summary = summarize(&runs(&records), &[]).unwrap();
+    let rows = compare_with_paper(&summary, &paper_table2().unwrap());
+    let text = paper_verdicts_markdown(&rows, &summary.configs);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    let st = lines.iter().find(|l| l.starts_with("- **st-db-rrt** (2 instances)")).expect(&text);
+    assert!(st.contains("the paper's inside our interval on 1;"), "{st}");
+    assert!(st.contains("ours above the paper's: none; below: 1 (unicycle1/wait)."), "{st}");
+    assert!(st.contains("mean t_1 on 2 instances with both solved, median ratio ours/paper 0.75;"), "{st}");
+    assert!(st.contains("mean c on 2 instances with both solved, median ratio ours/paper 1.18; more than 1.1 x below the paper's: none; more than 1.1 x above: 1 (unicycle1/empty)."), "{st}");
+    let kist = lines.iter().find(|l| l.starts_with("- **kist** (2 instances)")).expect(&text);
+    assert!(kist.contains("ours above the paper's: 1 (unicycle1/wait); below: none."), "{kist}");
+    assert!(kist.contains("more than 1.1 x below the paper's: 2 (unicycle1/empty, unicycle1/wait); more than 1.1 x above: none. mean c"), "{kist}");
+    assert!(kist.contains("mean c on 2 instances with both solved, median ratio ours/paper 0.88; more than 1.1 x below the paper's: 1 (unicycle1/wait); more than 1.1 x above: none."), "{kist}");
+    assert_eq!(
+        paper_verdicts_markdown(&[], &summary.configs),
+        "No cell of these records is in the paper's Table II.\n"
+    );
 }
