@@ -191,7 +191,7 @@ impl Report {
     /// The "vs paper" table in Markdown, with a line on how to read it.
     pub fn vs_paper_markdown(&self) -> String {
         if self.vs_paper.is_empty() {
-            return "No cell of these records is in the paper's Table II.\n".to_owned();
+            return paper::NO_PAPER_CELL.to_owned();
         }
         format!("{}\n{}\n", paper::paper_grid(&self.vs_paper, self.options.style).to_markdown(), paper::PAPER_NOTE)
     }

@@ -223,6 +223,10 @@ pub fn paper_csv(rows: &[PaperComparison]) -> String {
     out
 }
 
+/// What the "vs paper" views say when no cell of the records is in the
+/// paper's Table II.
+pub const NO_PAPER_CELL: &str = "No cell of these records is in the paper's Table II.\n";
+
 /// A mean ratio (ours / paper) beyond this factor either way counts as
 /// above or below the paper in [`paper_verdicts_markdown`]; closer is "near".
 pub const VERDICT_MARGIN: f64 = 1.1;
@@ -274,7 +278,7 @@ pub fn paper_verdicts_markdown(rows: &[PaperComparison], configs: &[String]) -> 
         );
     }
     if out.is_empty() {
-        out.push_str("No cell of these records is in the paper's Table II.\n");
+        out.push_str(NO_PAPER_CELL);
     }
     out
 }

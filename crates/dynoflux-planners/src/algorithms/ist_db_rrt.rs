@@ -118,7 +118,8 @@ impl Strategy for IstDbRrt {
         let relax = Relaxation::of(scenario);
         let informed =
             Informed { goal: [ctx.goal()[0], ctx.goal()[1]], goal_radius: relax.goal_radius, speed: relax.speed };
-        let search = Self::bidirectional(params, informed, trees);
+        let expansion = PrimitiveExpansion::new(&params.primitives).with_pruning(informed);
+        let search = Bidirectional::new(trees, expansion, &params.primitives, params.connect_steps);
         Ok(Self { params: *params, search, t_lb: lower, informed })
     }
 
@@ -167,12 +168,6 @@ impl IstDbRrt {
             let lower = ctx.window_bounds().0.max(self.t_lb).min(cost);
             ctx.add_goal_roots(&mut self.search.trees.reverse, lower, cost, rng);
         }
-    }
-
-    /// The bidirectional search over `trees` with the informed pruning.
-    fn bidirectional(params: &IstDbRrtParams, informed: Informed, trees: TreePair) -> Bidirectional {
-        let expansion = PrimitiveExpansion::new(&params.primitives).with_pruning(informed);
-        Bidirectional::new(trees, expansion, &params.primitives, params.connect_steps)
     }
 
     /// Removes from both trees what can no longer improve on the best

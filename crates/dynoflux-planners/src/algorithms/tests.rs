@@ -94,8 +94,10 @@ fn the_heuristic_radius_defaults_per_robot() {
 
 /// After IST-Db-RRT's anytime phase, no node left in its trees is one that
 /// can no longer improve on the best solution (forward: time plus the lower
-/// bound to the goal reaches its arrival; reverse: a goal root at or after
-/// it); without the pruning of existing nodes (`prune_trees = 0`) many are.
+/// bound to the goal reaches its arrival; reverse: a goal root after it,
+/// since the goal roots added below a new solution may sit on its own
+/// arrival step); without the pruning of existing nodes (`prune_trees = 0`)
+/// many are.
 #[test]
 fn ist_db_rrt_trees_hold_only_nodes_that_can_improve() {
     let sc = scenario("empty");

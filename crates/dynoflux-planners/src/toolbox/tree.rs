@@ -428,21 +428,17 @@ impl SpaceTimeTree {
         let mut map: Vec<Option<NodeId>> = Vec::with_capacity(self.nodes.len());
         let mut kept: Vec<Node> = Vec::new();
         for (i, node) in self.nodes.iter().enumerate() {
-            let parent = node.parent.map(|p| map[p.index()]);
-            let new = match parent {
-                Some(None) => None,
-                _ if !keep(self, NodeId(i as u32)) => None,
-                parent => {
-                    let id = NodeId(kept.len() as u32);
-                    let root = match parent.flatten() {
-                        Some(_) => map[node.root.index()].expect("a kept node's root is kept"),
-                        None => id,
-                    };
-                    kept.push(Node { parent: parent.flatten(), root, ..node.clone() });
-                    Some(id)
-                }
-            };
-            map.push(new);
+            // Parents come before their children, so `map` already knows them.
+            let parent_dropped = node.parent.is_some_and(|p| map[p.index()].is_none());
+            if parent_dropped || !keep(self, NodeId(i as u32)) {
+                map.push(None);
+                continue;
+            }
+            let id = NodeId(kept.len() as u32);
+            let parent = node.parent.and_then(|p| map[p.index()]);
+            let root = if parent.is_some() { map[node.root.index()].expect("a kept node's root is kept") } else { id };
+            kept.push(Node { parent, root, ..node.clone() });
+            map.push(Some(id));
         }
         let mut kd = Kd::new(self.metric.dims());
         let mut e = [0.0; 9];
