@@ -156,7 +156,7 @@ pub fn contender_rows(
 }
 
 /// `T_lb` [s] of the first record of `scenario` whose scenario file loads.
-fn bound_of(records: &[Run], scenario: &str) -> Option<f64> {
+pub(crate) fn bound_of(records: &[Run], scenario: &str) -> Option<f64> {
     records.iter().filter(|r| r.spec().scenario == scenario).find_map(|r| {
         let scenario = Scenario::load(&scenario_path(r)?).ok()?;
         Some(arrival_lower_bound(&scenario, &BoundOptions::default()).t_lb)

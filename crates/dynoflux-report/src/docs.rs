@@ -12,17 +12,22 @@
 //! The first word after `generated:` names the view (`table2`: Table II of
 //! the records; `vs-paper`: our cells beside the paper's Table II;
 //! `vs-paper-verdicts`: the same in words, per configuration;
-//! `contender`: the fifth planner against the others and `T_lb`), the rest
-//! are records files relative to the repository root (merged like the
-//! report's inputs). [`regenerate`] rewrites every block from its records;
-//! `cargo xtask report --docs docs/results.md` runs it, and a test fails when
-//! the committed file differs from what it makes, so no table is typed.
-//! Invariant: text outside the blocks is never touched.
+//! `contender`: the fifth planner against the others and `T_lb`;
+//! `study=<name>`: a parameter study, [`crate::study`], whose three charts
+//! are figures beside the document, `figures/study-<name>.<metric>.svg`),
+//! the rest are records files relative to the repository root (merged like
+//! the report's inputs). [`regenerate_with_figures`] rewrites every block
+//! from its records and returns the figures; `cargo xtask report --docs
+//! docs/results.md` runs it and writes them, and a test fails when a
+//! committed file or figure differs from what it makes, so no table or
+//! figure is typed. Invariant: text outside the blocks is never touched.
 
 use std::path::{Path, PathBuf};
 
 use crate::error::ReportError;
 use crate::records::load_records;
+use crate::study::study;
+use crate::table::TableStyle;
 use crate::{ReportOptions, build_report};
 
 /// The opening line's prefix of a generated block.
@@ -30,9 +35,28 @@ pub const BEGIN: &str = "<!-- generated: ";
 /// The closing line of a generated block.
 pub const END: &str = "<!-- end generated -->";
 
+/// A figure of a generated block: where it belongs and its content.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Figure {
+    /// The file, relative to the repository root (beside the document,
+    /// `<document's folder>/figures/...svg`).
+    pub path: PathBuf,
+    /// The SVG document.
+    pub svg: String,
+}
+
 /// The text of `doc` with every generated block rewritten from its records
-/// (paths relative to `root`). `origin` names the document in errors.
+/// (paths relative to `root`). `origin` names the document in errors and,
+/// as a path relative to `root`, places its figures (which this drops; see
+/// [`regenerate_with_figures`]).
 pub fn regenerate(doc: &str, root: &Path, origin: &str) -> Result<String, ReportError> {
+    regenerate_with_figures(doc, root, origin).map(|(text, _)| text)
+}
+
+/// [`regenerate`], and the figures its blocks name, in block order.
+pub fn regenerate_with_figures(doc: &str, root: &Path, origin: &str) -> Result<(String, Vec<Figure>), ReportError> {
+    let figure_dir = Path::new(origin).parent().unwrap_or(Path::new("")).join("figures");
+    let mut figures = Vec::new();
     let mut out = String::with_capacity(doc.len());
     let mut lines = doc.split_inclusive('\n');
     let mut line_no = 0;
@@ -40,6 +64,7 @@ pub fn regenerate(doc: &str, root: &Path, origin: &str) -> Result<String, Report
         line_no += 1;
         out.push_str(line);
         let Some(spec) = line.trim().strip_prefix(BEGIN).and_then(|s| s.strip_suffix("-->")) else { continue };
+        let block_line = line_no;
         let mut words = spec.split_whitespace();
         let view = words.next().unwrap_or("");
         let files: Vec<PathBuf> = words.map(|w| root.join(w)).collect();
@@ -58,6 +83,32 @@ pub fn regenerate(doc: &str, root: &Path, origin: &str) -> Result<String, Report
         if !closed {
             return Err(ReportError::Docs(format!("{origin}:{line_no}: the generated block has no `{END}` line")));
         }
+        if let Some(name) = view.strip_prefix("study=") {
+            let valid = !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+            if !valid {
+                return Err(ReportError::Docs(format!(
+                    "{origin}:{block_line}: `{view}`: a study's name is letters, digits, `-` and `_`"
+                )));
+            }
+            // Each file on its own: the first-solution and the anytime runs of
+            // one sweep share their run ids, and merging would drop one as a
+            // duplicate of the other.
+            let mut records = Vec::new();
+            for file in &files {
+                records.extend(load_records(std::slice::from_ref(file))?.records);
+            }
+            let the_study = study(&records).map_err(|e| ReportError::Docs(format!("{origin}:{block_line}: {e}")))?;
+            let stem = format!("study-{name}");
+            for (metric, chart) in the_study.charts() {
+                figures.push(Figure { path: figure_dir.join(format!("{stem}.{metric}.svg")), svg: chart.to_svg() });
+            }
+            out.push('\n');
+            out.push_str(&the_study.markdown(&format!("figures/{stem}"), TableStyle::default()));
+            out.push('\n');
+            out.push_str(END);
+            out.push('\n');
+            continue;
+        }
         let options = ReportOptions { pictures: false, ..ReportOptions::default() };
         let report = build_report(load_records(&files)?, None, &options)?;
         let table = match view {
@@ -67,7 +118,8 @@ pub fn regenerate(doc: &str, root: &Path, origin: &str) -> Result<String, Report
             "contender" => report.contender_markdown(),
             other => {
                 return Err(ReportError::Docs(format!(
-                    "{origin}:{line_no}: unknown view `{other}` (known: table2, vs-paper, vs-paper-verdicts, contender)"
+                    "{origin}:{line_no}: unknown view `{other}` (known: table2, vs-paper, vs-paper-verdicts, contender, \
+                     study=<name>)"
                 )));
             }
         };
@@ -77,7 +129,7 @@ pub fn regenerate(doc: &str, root: &Path, origin: &str) -> Result<String, Report
         out.push_str(END);
         out.push('\n');
     }
-    Ok(out)
+    Ok((out, figures))
 }
 
 #[cfg(test)]

@@ -33,7 +33,8 @@
 //! - [`contender`]: one config (the fifth planner) against the best of the others and `T_lb`.
 //! - [`ompl`]: the OMPL benchmark database (SQLite) for Planner Arena.
 //! - [`curves`], [`plot`]: cost and success over time, SVG charts.
-//! - [`sweep`]: the parameter-sweep views; [`compare`]: two experiments side by side.
+//! - [`sweep`]: the parameter-sweep views; [`study`]: a parameter study pooled over its instances (docs);
+//!   [`compare`]: two experiments side by side.
 //! - [`picture`]: trajectory pictures via the scenario crate; [`html`]: the page; [`grid`]: text tables.
 //!
 //! Units: times and costs in seconds (costs are trajectory durations).
@@ -50,6 +51,7 @@ pub mod paper;
 pub mod picture;
 pub mod plot;
 pub mod records;
+pub mod study;
 pub mod summary;
 pub mod sweep;
 pub mod table;

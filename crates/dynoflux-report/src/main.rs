@@ -30,7 +30,8 @@ struct Args {
     /// Instead of a report: rewrite the generated tables of this Markdown
     /// file (blocks `<!-- generated: VIEW RECORDS... -->` ... `<!-- end
     /// generated -->`, records relative to the current folder) from their
-    /// committed records.
+    /// committed records, and write the figures of its `study=` blocks to
+    /// `figures/` beside it.
     #[arg(long, value_name = "MARKDOWN")]
     docs: Option<PathBuf>,
     /// Output folder [default: `report` beside the first record file].
@@ -66,7 +67,19 @@ fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     if let Some(doc) = &args.docs {
         let text = std::fs::read_to_string(doc).with_context(|| format!("reading {}", doc.display()))?;
-        let new = dynoflux_report::docs::regenerate(&text, Path::new("."), &doc.display().to_string())?;
+        let (new, figures) =
+            dynoflux_report::docs::regenerate_with_figures(&text, Path::new("."), &doc.display().to_string())?;
+        // Figures first: a document never names a figure that is not written.
+        for figure in &figures {
+            if std::fs::read_to_string(&figure.path).ok().as_deref() != Some(figure.svg.as_str()) {
+                if let Some(folder) = figure.path.parent() {
+                    std::fs::create_dir_all(folder).with_context(|| format!("creating {}", folder.display()))?;
+                }
+                dynoflux_records::write_atomic(&figure.path, figure.svg.as_bytes())
+                    .with_context(|| format!("writing {}", figure.path.display()))?;
+                println!("{}: figure regenerated", figure.path.display());
+            }
+        }
         if new == text {
             println!("{}: up to date", doc.display());
         } else {
