@@ -8,6 +8,7 @@ mod gen_primitives;
 mod report;
 mod report_check;
 mod scenarios_doc;
+mod study;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -28,6 +29,9 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Run a parameter sweep file with the release harness; records are tagged with the swept values.
     Sweep(sweep::SweepArgs),
+    /// Run one study of docs/parameter-study.md: a sweep file in first-solution mode (sr, t_1) and
+    /// anytime (c), into results/published/<name>/, records only.
+    Study(study::StudyArgs),
     /// Aggregate run records into Table II (Markdown, LaTeX, CSV), plots, pictures and one HTML page (polars).
     Report(report::ReportArgs),
     /// Regenerate docs/scenarios.md's overview and per-instance sections and the pictures in
@@ -73,6 +77,7 @@ fn main() -> anyhow::Result<()> {
         Command::GenPrimitives(args) => gen_primitives::run(args),
         Command::Bench(args) => bench::run(&args),
         Command::Sweep(args) => sweep::run(&args),
+        Command::Study(args) => study::run(&args),
         Command::Report(args) => report::run(&args),
         Command::ScenariosDoc(args) => scenarios_doc(&args),
         Command::ReportCheck(args) => report_check::run(&args),

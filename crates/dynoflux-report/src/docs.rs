@@ -13,6 +13,9 @@
 //! the records; `vs-paper`: our cells beside the paper's Table II;
 //! `vs-paper-verdicts`: the same in words, per configuration;
 //! `contender`: the fifth planner against the others and `T_lb`;
+//! `vs-paper-combined`: the same as the paper's Table II has it, sr and
+//! t_1 from a first-solution records file and c from an anytime one, and
+//! `vs-paper-combined-verdicts` in words;
 //! `study=<name>`: a parameter study, [`crate::study`], whose three charts
 //! are figures beside the document, `figures/study-<name>.<metric>.svg`),
 //! the rest are records files relative to the repository root (merged like
@@ -28,7 +31,7 @@ use crate::error::ReportError;
 use crate::records::load_records;
 use crate::study::study;
 use crate::table::TableStyle;
-use crate::{ReportOptions, build_report};
+use crate::{ReportOptions, build_report, paper, summarize};
 
 /// The opening line's prefix of a generated block.
 pub const BEGIN: &str = "<!-- generated: ";
@@ -109,6 +112,21 @@ pub fn regenerate_with_figures(doc: &str, root: &Path, origin: &str) -> Result<(
             out.push('\n');
             continue;
         }
+        if let Some(kind) = view.strip_prefix("vs-paper-combined") {
+            let verdicts = match kind {
+                "" => false,
+                "-verdicts" => true,
+                _ => return Err(ReportError::Docs(format!("{origin}:{block_line}: unknown view `{view}`"))),
+            };
+            let text =
+                combined(&files, verdicts).map_err(|e| ReportError::Docs(format!("{origin}:{block_line}: {e}")))?;
+            out.push('\n');
+            out.push_str(&text);
+            out.push('\n');
+            out.push_str(END);
+            out.push('\n');
+            continue;
+        }
         let options = ReportOptions { pictures: false, ..ReportOptions::default() };
         let report = build_report(load_records(&files)?, None, &options)?;
         let table = match view {
@@ -119,7 +137,7 @@ pub fn regenerate_with_figures(doc: &str, root: &Path, origin: &str) -> Result<(
             other => {
                 return Err(ReportError::Docs(format!(
                     "{origin}:{line_no}: unknown view `{other}` (known: table2, vs-paper, vs-paper-verdicts, contender, \
-                     study=<name>)"
+                     vs-paper-combined, vs-paper-combined-verdicts, study=<name>)"
                 )));
             }
         };
@@ -130,6 +148,43 @@ pub fn regenerate_with_figures(doc: &str, root: &Path, origin: &str) -> Result<(
         out.push('\n');
     }
     Ok((out, figures))
+}
+
+/// The `vs-paper-combined` views: `files` are a first-solution records file
+/// and an anytime one, in that order, each read on its own (they share run
+/// ids); the table (or, with `verdicts`, the same in words) of
+/// [`paper::combine_first_and_anytime`] beside the paper's Table II.
+fn combined(files: &[PathBuf], verdicts: bool) -> Result<String, ReportError> {
+    let [first, anytime] = files else {
+        return Err(ReportError::Docs(format!(
+            "vs-paper-combined names two records files (first solution, then anytime), not {}",
+            files.len()
+        )));
+    };
+    let mut summaries = Vec::new();
+    for (file, stops) in [(first, true), (anytime, false)] {
+        let records = load_records(std::slice::from_ref(file))?.records;
+        if let Some(wrong) = records.iter().find(|r| r.spec().stop_at_first_solution != stops) {
+            let mode = if stops { "first-solution" } else { "anytime" };
+            return Err(ReportError::Docs(format!("{}: vs-paper-combined expects {mode} runs here", wrong.origin)));
+        }
+        summaries.push(summarize(&records, &[])?);
+    }
+    let merged = paper::combine_first_and_anytime(&summaries[0], &summaries[1]);
+    let rows = paper::compare_with_paper(&merged, &paper::paper_table2()?);
+    if rows.is_empty() {
+        return Ok(paper::NO_PAPER_CELL.to_owned());
+    }
+    Ok(if verdicts {
+        paper::paper_verdicts_markdown(&rows, &merged.configs)
+    } else {
+        format!(
+            "{}\n{} {}\n",
+            paper::paper_grid(&rows, TableStyle::default()).to_markdown(),
+            paper::PAPER_NOTE,
+            paper::COMBINED_NOTE
+        )
+    })
 }
 
 #[cfg(test)]

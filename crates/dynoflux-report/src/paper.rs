@@ -139,6 +139,29 @@ pub fn compare_with_paper(summary: &Summary, paper: &[PaperCell]) -> Vec<PaperCo
     rows
 }
 
+/// The cells of a first-solution experiment with the costs of an anytime
+/// one, as the paper's Table II has them: sr, its interval, the run counts
+/// and t_1 from `first` (each run ends at its first solution), and c, the
+/// best cost at the end of each run, from the same cell of `anytime`
+/// (empty where `anytime` has no such cell). Rows and columns are
+/// `first`'s.
+pub fn combine_first_and_anytime(first: &Summary, anytime: &Summary) -> Summary {
+    let cells = first
+        .cells
+        .iter()
+        .map(|cell| CellSummary {
+            cost: anytime.cell(&cell.scenario, &cell.config).map(|a| a.cost).unwrap_or_default(),
+            ..cell.clone()
+        })
+        .collect();
+    Summary { cells, scenarios: first.scenarios.clone(), configs: first.configs.clone() }
+}
+
+/// What the combined view's table says under it, besides [`PAPER_NOTE`].
+pub const COMBINED_NOTE: &str = "sr, its interval, solved/runs and t_1 are those of the first-solution \
+    experiment (each run ends at its first solution); c is the best cost at the end of the anytime \
+    experiment's runs of the same cell, over its own successful runs, which are fewer.";
+
 /// The column titles of the view (Markdown, HTML and CSV say the same).
 const HEADER: [&str; 14] = [
     "#",

@@ -217,3 +217,49 @@ fn the_verdicts_name_the_instances_above_and_below_the_paper() {
         "No cell of these records is in the paper's Table II.\n"
     );
 }
+
+#[test]
+fn the_combined_view_takes_sr_and_t1_from_the_first_solution_runs_and_c_from_the_anytime_runs() {
+    use dynoflux_report::docs::regenerate;
+    // The same run ids in both files, as the two published experiments have them.
+    let mut first = Vec::new();
+    let mut anytime = Vec::new();
+    for seed in 0..4 {
+        let mut f = record(
+            "unicycle1/empty",
+            "st-db-rrt",
+            seed,
+            (seed < 3).then(|| solved(&[(1.0 + seed as f64, 40.0)])).flatten(),
+        );
+        f.spec.stop_at_first_solution = true;
+        first.push(f);
+    }
+    for (seed, cost) in [(0, 14.0), (1, 16.0)] {
+        anytime.push(record("unicycle1/empty", "st-db-rrt", seed, solved(&[(1.0, 30.0), (9.0, cost)])));
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("vs-paper-combined-test");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, set) in [("first.jsonl", &first), ("anytime.jsonl", &anytime)] {
+        std::fs::write(dir.join(name), set.iter().map(|r| r.to_json_line() + "\n").collect::<String>()).unwrap();
+    }
+    let doc = "<!-- generated: vs-paper-combined first.jsonl anytime.jsonl -->\n<!-- end generated -->\n";
+    let text = regenerate(doc, &dir, "t.md").unwrap();
+    // 3 of 4 first-solution runs, t_1 mean 2 and median 2; c mean 15 over the two anytime runs; the paper's
+    // unicycle1/empty ST-Db-RRT cell: t_1 0.5, c 14.7.
+    let row = text.lines().find(|l| l.contains("unicycle1/empty")).unwrap_or_else(|| panic!("{text}"));
+    assert!(row.starts_with("| 01 | unicycle1/empty | st-db-rrt | 3/4 | 0.75 ["), "{row}");
+    assert!(row.contains("| 2.00 | 2.00 | 15.00 | 15.00 |"), "{row}");
+    assert!(row.ends_with(&format!("| {:.3} | {:.3} |", 2.0 / 0.5, 15.0 / 14.7)), "{row}");
+    assert!(text.contains("first-solution experiment"), "the note says where each number comes from");
+    let words = regenerate(&doc.replace("combined ", "combined-verdicts "), &dir, "t.md").unwrap();
+    assert!(words.contains("**st-db-rrt** (1 instance)"), "{words}");
+
+    // The files in the wrong order, or one file, are refused.
+    let swapped = doc.replace("first.jsonl anytime.jsonl", "anytime.jsonl first.jsonl");
+    let e = regenerate(&swapped, &dir, "t.md").unwrap_err().to_string();
+    assert!(e.starts_with("t.md:1:") && e.contains("expects first-solution runs here"), "{e}");
+    let one = doc.replace(" anytime.jsonl", "");
+    let e = regenerate(&one, &dir, "t.md").unwrap_err().to_string();
+    assert!(e.contains("names two records files"), "{e}");
+}
