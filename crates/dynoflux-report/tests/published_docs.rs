@@ -44,3 +44,8 @@ fn check(doc: &str) {
 fn the_committed_result_tables_match_the_committed_records() {
     check("docs/results.md");
 }
+
+#[test]
+fn the_parameter_study_matches_its_committed_records() {
+    check("docs/parameter-study.md");
+}
