@@ -86,7 +86,7 @@ pub fn regenerate_with_figures(doc: &str, root: &Path, origin: &str) -> Result<(
         if !closed {
             return Err(ReportError::Docs(format!("{origin}:{line_no}: the generated block has no `{END}` line")));
         }
-        if let Some(name) = view.strip_prefix("study=") {
+        let table = if let Some(name) = view.strip_prefix("study=") {
             let valid = !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
             if !valid {
                 return Err(ReportError::Docs(format!(
@@ -105,40 +105,28 @@ pub fn regenerate_with_figures(doc: &str, root: &Path, origin: &str) -> Result<(
             for (metric, chart) in the_study.charts() {
                 figures.push(Figure { path: figure_dir.join(format!("{stem}.{metric}.svg")), svg: chart.to_svg() });
             }
-            out.push('\n');
-            out.push_str(&the_study.markdown(&format!("figures/{stem}"), TableStyle::default()));
-            out.push('\n');
-            out.push_str(END);
-            out.push('\n');
-            continue;
-        }
-        if let Some(kind) = view.strip_prefix("vs-paper-combined") {
+            the_study.markdown(&format!("figures/{stem}"), TableStyle::default())
+        } else if let Some(kind) = view.strip_prefix("vs-paper-combined") {
             let verdicts = match kind {
                 "" => false,
                 "-verdicts" => true,
                 _ => return Err(ReportError::Docs(format!("{origin}:{block_line}: unknown view `{view}`"))),
             };
-            let text =
-                combined(&files, verdicts).map_err(|e| ReportError::Docs(format!("{origin}:{block_line}: {e}")))?;
-            out.push('\n');
-            out.push_str(&text);
-            out.push('\n');
-            out.push_str(END);
-            out.push('\n');
-            continue;
-        }
-        let options = ReportOptions { pictures: false, ..ReportOptions::default() };
-        let report = build_report(load_records(&files)?, None, &options)?;
-        let table = match view {
-            "table2" => report.table2_markdown(),
-            "vs-paper" => report.vs_paper_markdown(),
-            "vs-paper-verdicts" => report.vs_paper_verdicts_markdown(),
-            "contender" => report.contender_markdown(),
-            other => {
-                return Err(ReportError::Docs(format!(
-                    "{origin}:{line_no}: unknown view `{other}` (known: table2, vs-paper, vs-paper-verdicts, contender, \
+            combined(&files, verdicts).map_err(|e| ReportError::Docs(format!("{origin}:{block_line}: {e}")))?
+        } else {
+            let options = ReportOptions { pictures: false, ..ReportOptions::default() };
+            let report = build_report(load_records(&files)?, None, &options)?;
+            match view {
+                "table2" => report.table2_markdown(),
+                "vs-paper" => report.vs_paper_markdown(),
+                "vs-paper-verdicts" => report.vs_paper_verdicts_markdown(),
+                "contender" => report.contender_markdown(),
+                other => {
+                    return Err(ReportError::Docs(format!(
+                        "{origin}:{line_no}: unknown view `{other}` (known: table2, vs-paper, vs-paper-verdicts, contender, \
                      vs-paper-combined, vs-paper-combined-verdicts, study=<name>)"
-                )));
+                    )));
+                }
             }
         };
         out.push('\n');
