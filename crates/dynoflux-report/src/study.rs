@@ -322,7 +322,15 @@ const METRICS: [Metric; 3] = [
 ];
 
 impl Study {
-    /// The three charts (sr, t_1, c against the value) as `(metric key, chart)`.
+    /// Whether the study has anytime runs. A study of sr and t_1 alone (its
+    /// records all in first-solution mode) has neither the c chart nor the
+    /// c columns.
+    pub fn has_anytime(&self) -> bool {
+        self.points.iter().any(|p| p.anytime_runs > 0)
+    }
+
+    /// The three charts (sr, t_1, c against the value) as `(metric key,
+    /// chart)`; without anytime runs ([`Self::has_anytime`]) only sr and t_1.
     pub fn charts(&self) -> Vec<(&'static str, Chart)> {
         let x_of = |index: usize| match &self.numbers {
             Some(numbers) => numbers[index],
@@ -349,6 +357,7 @@ impl Study {
         METRICS
             .iter()
             .zip(notes)
+            .filter(|((key, _, _), _)| self.has_anytime() || *key != "c")
             .map(|((key, label, read), note)| {
                 let series = self
                     .planners
@@ -387,17 +396,12 @@ impl Study {
 
     /// The pooled table: one row per (value, planner).
     pub fn pooled_grid(&self, style: TableStyle) -> Grid {
-        let header = [
-            self.tag.as_str(),
-            "Planner",
-            "solved/runs",
-            "sr [Wilson 95 %]",
-            "relative t_1 median [q1, q3]",
-            "anytime solved/runs",
-            "relative c median [q1, q3]",
-            "c / T_lb mean",
-            "c / T_lb median",
-        ];
+        let anytime = self.has_anytime();
+        let mut header =
+            vec![self.tag.as_str(), "Planner", "solved/runs", "sr [Wilson 95 %]", "relative t_1 median [q1, q3]"];
+        if anytime {
+            header.extend(["anytime solved/runs", "relative c median [q1, q3]", "c / T_lb mean", "c / T_lb median"]);
+        }
         let mut grid = Grid::new(header.iter().map(|h| (*h).to_owned()).collect(), 2);
         let ratio = |x: f64| format!("{x:.3}");
         let quartiles = |s: Option<Spread>| {
@@ -410,45 +414,50 @@ impl Study {
                 }
                 _ => EMPTY.to_owned(),
             };
-            grid.rows.push(vec![
+            let mut row = vec![
                 Cell::plain(p.value.clone()),
                 Cell::plain(p.planner.clone()),
                 Cell::plain(format!("{}/{}", p.successes, p.runs)),
                 Cell::plain(sr),
                 Cell::plain(quartiles(p.t_first)),
-                Cell::plain(format!("{}/{}", p.anytime_successes, p.anytime_runs)),
-                Cell::plain(quartiles(p.cost)),
-                Cell::plain(p.cost_over_bound.map_or_else(|| EMPTY.to_owned(), |s| ratio(s.mean))),
-                Cell::plain(p.cost_over_bound.map_or_else(|| EMPTY.to_owned(), |s| ratio(s.median))),
-            ]);
+            ];
+            if anytime {
+                row.extend([
+                    Cell::plain(format!("{}/{}", p.anytime_successes, p.anytime_runs)),
+                    Cell::plain(quartiles(p.cost)),
+                    Cell::plain(p.cost_over_bound.map_or_else(|| EMPTY.to_owned(), |s| ratio(s.mean))),
+                    Cell::plain(p.cost_over_bound.map_or_else(|| EMPTY.to_owned(), |s| ratio(s.median))),
+                ]);
+            }
+            grid.rows.push(row);
         }
         grid
     }
 
     /// The per-instance table: one row per (instance, value, planner).
     pub fn cells_grid(&self, style: TableStyle) -> Grid {
-        let header = [
-            "Scenario",
-            self.tag.as_str(),
-            "Planner",
-            "solved/runs",
-            "t_1 median [s]",
-            "anytime solved/runs",
-            "c mean [s]",
-            "c median [s]",
-        ];
+        let anytime = self.has_anytime();
+        let mut header = vec!["Scenario", self.tag.as_str(), "Planner", "solved/runs", "t_1 median [s]"];
+        if anytime {
+            header.extend(["anytime solved/runs", "c mean [s]", "c median [s]"]);
+        }
         let mut grid = Grid::new(header.iter().map(|h| (*h).to_owned()).collect(), 3);
         for c in &self.cells {
-            grid.rows.push(vec![
+            let mut row = vec![
                 Cell::plain(c.scenario.clone()),
                 Cell::plain(c.value.clone()),
                 Cell::plain(c.planner.clone()),
                 Cell::plain(format!("{}/{}", c.successes, c.runs)),
                 Cell::plain(style.optional(c.t_first_median, EMPTY)),
-                Cell::plain(format!("{}/{}", c.anytime_successes, c.anytime_runs)),
-                Cell::plain(style.optional(c.cost.map(|s| s.mean), EMPTY)),
-                Cell::plain(style.optional(c.cost.map(|s| s.median), EMPTY)),
-            ]);
+            ];
+            if anytime {
+                row.extend([
+                    Cell::plain(format!("{}/{}", c.anytime_successes, c.anytime_runs)),
+                    Cell::plain(style.optional(c.cost.map(|s| s.mean), EMPTY)),
+                    Cell::plain(style.optional(c.cost.map(|s| s.median), EMPTY)),
+                ]);
+            }
+            grid.rows.push(row);
         }
         grid
     }
@@ -457,8 +466,9 @@ impl Study {
     /// `figures/study-delta`, as `<stem>.<metric>.svg`), what was pooled, and
     /// both tables.
     pub fn markdown(&self, figure_stem: &str, style: TableStyle) -> String {
+        let anytime = self.has_anytime();
         let mut out = String::new();
-        for (key, label, _) in METRICS {
+        for (key, label, _) in METRICS.iter().filter(|(key, _, _)| anytime || *key != "c") {
             out.push_str(&format!("![{label} against {}]({figure_stem}.{key}.svg)\n", self.tag));
         }
         let limit = |m: &ModeRuns| match m.time_limit {
@@ -468,24 +478,34 @@ impl Study {
         };
         let instances: Vec<String> =
             self.bounds.iter().map(|(s, t)| format!("{s} (T_lb {})", style.number(*t))).collect();
+        let anytime_runs = if anytime {
+            format!("Anytime runs: {} seeds, {} per run (c).", self.anytime.seeds, limit(&self.anytime))
+        } else {
+            "No anytime runs: this study measures sr and t_1 only.".to_owned()
+        };
         out.push_str(&format!(
-            "\n{} instances: {}. First-solution runs: {} seeds, {} per run (sr, t_1). Anytime runs: {} seeds, {} per \
-             run (c).\n\n",
+            "\n{} instances: {}. First-solution runs: {} seeds, {} per run (sr, t_1). {anytime_runs}\n\n",
             self.bounds.len(),
             instances.join(", "),
             self.first_solution.seeds,
             limit(&self.first_solution),
-            self.anytime.seeds,
-            limit(&self.anytime),
         ));
         out.push_str(&self.pooled_grid(style).to_markdown());
         out.push_str(
             "\nPooled over the instances. Relative t_1: each first-solution run's t_1 (an unsolved run at the time \
-             limit) over the planner's median of the same on that instance across the study. Relative c: each solved \
-             anytime run's best cost over the planner's median on that instance across the study. c / T_lb: the best \
-             cost over the instance's certified arrival-time bound.\n\nPer instance (t_1 over the solved runs, c in \
-             seconds):\n\n",
+             limit) over the planner's median of the same on that instance across the study.",
         );
+        if anytime {
+            out.push_str(
+                " Relative c: each solved anytime run's best cost over the planner's median on that instance across \
+                 the study. c / T_lb: the best cost over the instance's certified arrival-time bound.",
+            );
+        }
+        out.push_str(if anytime {
+            "\n\nPer instance (t_1 over the solved runs, c in seconds):\n\n"
+        } else {
+            "\n\nPer instance (t_1 over the solved runs):\n\n"
+        });
         out.push_str(&self.cells_grid(style).to_markdown());
         out
     }

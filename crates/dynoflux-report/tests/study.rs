@@ -172,6 +172,27 @@ fn a_study_block_writes_its_table_and_returns_its_figures_beside_the_document() 
 }
 
 #[test]
+fn a_study_of_first_solution_runs_only_has_no_cost_chart_or_columns() {
+    let (first, _) = record_sets();
+    let only_first = study(&runs(&first)).unwrap();
+    assert!(!only_first.has_anytime());
+    assert_eq!(only_first.charts().iter().map(|(k, _)| *k).collect::<Vec<_>>(), ["sr", "t1"]);
+    let md = only_first.markdown("figures/study-delta", dynoflux_report::TableStyle::default());
+    assert!(md.contains("(figures/study-delta.t1.svg)") && !md.contains("study-delta.c.svg"), "{md}");
+    assert!(md.contains("No anytime runs: this study measures sr and t_1 only."), "{md}");
+    assert!(!md.contains("anytime solved/runs") && !md.contains("c / T_lb"), "{md}");
+    assert!(md.contains("| 0.1 | kist | 3/4 | 0.75 ["), "{md}");
+    assert!(md.contains("| unicycle1/wait | 0.1 | kist | 0/1 | – |\n"), "{md}");
+    // The sr and t_1 points are those of the full study: the anytime runs do not touch them.
+    let full = study(&records()).unwrap();
+    assert!(full.has_anytime());
+    for p in &only_first.points {
+        let q = full.points.iter().find(|q| q.value == p.value && q.planner == p.planner).unwrap();
+        assert_eq!((p.runs, p.successes, p.sr_interval, p.t_first), (q.runs, q.successes, q.sr_interval, q.t_first));
+    }
+}
+
+#[test]
 fn records_that_are_not_one_study_are_refused_with_the_reason() {
     let untagged = runs(&[record("unicycle1/empty", "kist", 0, None)]);
     let e = study(&untagged).unwrap_err().to_string();
