@@ -329,6 +329,14 @@ impl Study {
         self.points.iter().any(|p| p.anytime_runs > 0)
     }
 
+    /// "1 instance", "4 instances".
+    fn instance_count(&self) -> String {
+        match self.bounds.len() {
+            1 => "1 instance".to_owned(),
+            n => format!("{n} instances"),
+        }
+    }
+
     /// The three charts (sr, t_1, c against the value) as `(metric key,
     /// chart)`; without anytime runs ([`Self::has_anytime`]) only sr and t_1.
     pub fn charts(&self) -> Vec<(&'static str, Chart)> {
@@ -347,12 +355,12 @@ impl Study {
         let color_of =
             |planner: &str| PAPER_PLANNERS.iter().position(|p| *p == planner).unwrap_or(PAPER_PLANNERS.len());
         let notes = [
-            format!("pooled over {} instances; first-solution runs", self.bounds.len()),
+            format!("pooled over {}; first-solution runs", self.instance_count()),
             format!(
-                "pooled over {} instances; t_1 over the planner's median on the instance, unsolved at the limit",
-                self.bounds.len()
+                "pooled over {}; t_1 over the planner's median on the instance, unsolved at the limit",
+                self.instance_count()
             ),
-            format!("pooled over {} instances; c over the planner's median on the instance", self.bounds.len()),
+            format!("pooled over {}; c over the planner's median on the instance", self.instance_count()),
         ];
         METRICS
             .iter()
@@ -484,8 +492,8 @@ impl Study {
             "No anytime runs: this study measures sr and t_1 only.".to_owned()
         };
         out.push_str(&format!(
-            "\n{} instances: {}. First-solution runs: {} seeds, {} per run (sr, t_1). {anytime_runs}\n\n",
-            self.bounds.len(),
+            "\n{}: {}. First-solution runs: {} seeds, {} per run (sr, t_1). {anytime_runs}\n\n",
+            self.instance_count(),
             instances.join(", "),
             self.first_solution.seeds,
             limit(&self.first_solution),
