@@ -17,8 +17,10 @@
 //! t_1 from a first-solution records file and c from an anytime one, and
 //! `vs-paper-combined-verdicts` in words;
 //! `study=<name>`: a parameter study, [`crate::study`], whose three charts
-//! are figures beside the document, `figures/study-<name>.<metric>.svg`),
-//! the rest are records files relative to the repository root (merged like
+//! are figures beside the document, `figures/study-<name>.<metric>.svg`);
+//! `repeat`: how many runs of the second records file repeat a search of
+//! the first with the same outcome and iterations, and their t_1 ratio
+//! ([`crate::repeat`]); the rest are records files relative to the repository root (merged like
 //! the report's inputs). [`regenerate_with_figures`] rewrites every block
 //! from its records and returns the figures; `cargo xtask report --docs
 //! docs/results.md` runs it and writes them, and a test fails when a
@@ -29,6 +31,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::ReportError;
 use crate::records::load_records;
+use crate::repeat::repeat;
 use crate::study::study;
 use crate::table::TableStyle;
 use crate::{ReportOptions, build_report, paper, summarize};
@@ -106,6 +109,19 @@ pub fn regenerate_with_figures(doc: &str, root: &Path, origin: &str) -> Result<(
                 figures.push(Figure { path: figure_dir.join(format!("{stem}.{metric}.svg")), svg: chart.to_svg() });
             }
             the_study.markdown(&format!("figures/{stem}"), TableStyle::default())
+        } else if view == "repeat" {
+            let [first, second] = files.as_slice() else {
+                return Err(ReportError::Docs(format!(
+                    "{origin}:{block_line}: `repeat` names two records files (the first runs, then their repeats), not {}",
+                    files.len()
+                )));
+            };
+            // Each file on its own: both may hold the same run ids.
+            let first = load_records(std::slice::from_ref(first))?.records;
+            let second = load_records(std::slice::from_ref(second))?.records;
+            repeat(&first, &second)
+                .map_err(|e| ReportError::Docs(format!("{origin}:{block_line}: {e}")))?
+                .markdown(TableStyle::default())
         } else if let Some(kind) = view.strip_prefix("vs-paper-combined") {
             let verdicts = match kind {
                 "" => false,
@@ -124,7 +140,7 @@ pub fn regenerate_with_figures(doc: &str, root: &Path, origin: &str) -> Result<(
                 other => {
                     return Err(ReportError::Docs(format!(
                         "{origin}:{line_no}: unknown view `{other}` (known: table2, vs-paper, vs-paper-verdicts, contender, \
-                     vs-paper-combined, vs-paper-combined-verdicts, study=<name>)"
+                     vs-paper-combined, vs-paper-combined-verdicts, study=<name>, repeat)"
                     )));
                 }
             }

@@ -34,7 +34,8 @@
 //! - [`ompl`]: the OMPL benchmark database (SQLite) for Planner Arena.
 //! - [`curves`], [`plot`]: cost and success over time, SVG charts.
 //! - [`sweep`]: the parameter-sweep views; [`study`]: a parameter study pooled over its instances (docs);
-//!   [`compare`]: two experiments side by side.
+//!   [`compare`]: two experiments side by side; [`repeat`]: whether a later experiment repeated an
+//!   earlier one's searches (docs).
 //! - [`picture`]: trajectory pictures via the scenario crate; [`html`]: the page; [`grid`]: text tables.
 //!
 //! Units: times and costs in seconds (costs are trajectory durations).
@@ -51,6 +52,7 @@ pub mod paper;
 pub mod picture;
 pub mod plot;
 pub mod records;
+pub mod repeat;
 pub mod study;
 pub mod summary;
 pub mod sweep;

@@ -5,8 +5,6 @@
 
 mod common;
 
-use std::path::Path;
-
 use common::{record, runs, solved};
 use dynoflux_records::{RunRecord, TagValue, Z_95, run_id, wilson_interval};
 use dynoflux_report::Run;
@@ -142,14 +140,8 @@ fn the_figure_has_a_line_and_a_band_per_planner_and_the_block_names_its_images()
 
 #[test]
 fn a_study_block_writes_its_table_and_returns_its_figures_beside_the_document() {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("study-docs-test");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
     let (first, anytime) = record_sets();
-    for (name, set) in [("first.jsonl", &first), ("anytime.jsonl", &anytime)] {
-        let lines: String = set.iter().map(|r| r.to_json_line() + "\n").collect();
-        std::fs::write(dir.join(name), lines).unwrap();
-    }
+    let dir = common::records_dir("study-docs-test", &[("first.jsonl", &first), ("anytime.jsonl", &anytime)]);
     let doc =
         "# Study\n\n<!-- generated: study=delta first.jsonl anytime.jsonl -->\nold\n<!-- end generated -->\n\nAfter.\n";
     let (text, figures) = regenerate_with_figures(doc, &dir, "docs/study.md").unwrap();

@@ -4,7 +4,7 @@
 #![allow(dead_code)]
 
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use dynoflux_records::{Machine, Provenance, RunOutcome, RunRecord, RunResult, RunSpec, RunStats, run_id};
 use dynoflux_report::{Run, parse_records};
@@ -84,4 +84,17 @@ pub fn record(scenario: &str, planner: &str, seed: u64, solution: Option<Solutio
 pub fn runs(records: &[RunRecord]) -> Vec<Run> {
     let text: String = records.iter().map(|r| r.to_json_line() + "\n").collect();
     parse_records(&text, Path::new("made-in-test.jsonl"), Path::new("")).unwrap().0
+}
+
+/// A fresh folder `name` under the tests' temporary directory holding each
+/// `(file name, records)` as a JSON Lines records file.
+pub fn records_dir(name: &str, files: &[(&str, &[RunRecord])]) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for (file, records) in files {
+        let lines: String = records.iter().map(|r| r.to_json_line() + "\n").collect();
+        std::fs::write(dir.join(file), lines).unwrap();
+    }
+    dir
 }
