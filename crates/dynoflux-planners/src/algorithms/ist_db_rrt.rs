@@ -18,10 +18,12 @@
 //!    the window by `f` (with new goal roots in the new part), as an
 //!    exhausted batch does. After a solution of cost `c*` the window is
 //!    `[T_lb, c*)`.
-//! 2. **Free-time repair.** Every repaired connection is shortened by the
-//!    DDP with per-step time scales (`toolbox::repair::free_time`), resampled
-//!    onto the model's grid and polished, instead of ST-Db-RRT's loop of
-//!    10 %-shorter fixed grids.
+//! 2. **Free-time repair.** Once a solution exists, every repaired
+//!    connection is shortened by the DDP with per-step time scales
+//!    (`toolbox::repair::free_time`), resampled onto the model's grid and
+//!    polished, instead of ST-Db-RRT's loop of 10 %-shorter fixed grids.
+//!    Nothing of the anytime phase runs before the first solution, so an
+//!    anytime run is the first-solution run until then.
 //! 3. **Informed anytime search.** After the first solution both trees keep
 //!    growing, but a forward node whose time plus a lower bound on the time
 //!    to the goal (the point relaxation's free-space time) reaches `c*`, and
@@ -30,7 +32,12 @@
 //!    that fail the same rules are removed with their subtrees (otherwise
 //!    they stay the nearest neighbours of most samples, every primitive
 //!    applied to them is pruned, and the trees stop growing). Every new
-//!    connection is repaired with free time. Rewiring in space-time was not
+//!    connection is repaired with free time. Every `shortcut_every` rounds
+//!    a round goes to the best solution instead: a random stretch of it is
+//!    replaced by a shorter interpolated one, repaired on the grid and
+//!    shortened with free time (`IstDbRrt::shortcut`). The trees alone
+//!    rarely improve a free-time-shortened solution (their nodes keep the
+//!    unshortened times); the shortcuts do. Rewiring in space-time was not
 //!    built, and restarting the trees after a solution was measured and
 //!    dropped (docs/results.md).
 //!
@@ -40,6 +47,7 @@
 //! the fixed-grid DDP repair of the assembled path) is ST-Db-RRT's, so with
 //! the same seed the two differ only where the extensions act.
 
+use dynoflux_dynamics::random::index;
 use rand_chacha::ChaCha8Rng;
 
 use dynoflux_scenario::bound::{BoundOptions, Relaxation, arrival_lower_bound};
@@ -49,7 +57,7 @@ use crate::params::{CONNECT_STEPS, DDP_MAX_ITER, ParamSpec, PrimitiveParams, Spa
 use crate::strategy::{Flow, Strategy};
 use crate::toolbox::bidirectional::Bidirectional;
 use crate::toolbox::expand::{Informed, PrimitiveExpansion};
-use crate::toolbox::repair::{assemble, free_time, repair};
+use crate::toolbox::repair::{assemble, free_time, repair, shortcut_guess};
 use crate::toolbox::tree::{SpaceTimeMetric, SpaceTimeTree, TreePair};
 
 crate::parameters! {
@@ -78,6 +86,10 @@ crate::parameters! {
         /// 1: after each new solution the nodes that can no longer improve on it are removed from both
         /// trees (with their subtrees); 0: they stay and only new nodes are pruned (an ablation).
         prune_trees: usize = ParamSpec::new("on/off", 1.0, 0.0, 1.0),
+        /// After the first solution of an anytime run, one shortcut of the best solution every this many
+        /// rounds (a random stretch of it replaced by a shorter one, repaired and shortened with free
+        /// time); 0 turns shortcuts off.
+        shortcut_every: usize = ParamSpec::new("rounds", 300.0, 0.0, 1e9),
     }
 }
 
@@ -101,6 +113,8 @@ pub struct IstDbRrt {
     t_lb: f64,
     /// The lower bound on the time to the goal that prunes the trees.
     pub(crate) informed: Informed,
+    /// Shortcuts repaired (a DDP call made) and accepted as a new best solution.
+    pub(crate) shortcuts: (u64, u64),
 }
 
 impl Strategy for IstDbRrt {
@@ -120,7 +134,7 @@ impl Strategy for IstDbRrt {
             Informed { goal: [ctx.goal()[0], ctx.goal()[1]], goal_radius: relax.goal_radius, speed: relax.speed };
         let expansion = PrimitiveExpansion::new(&params.primitives).with_pruning(informed);
         let search = Bidirectional::new(trees, expansion, &params.primitives, params.connect_steps);
-        Ok(Self { params: *params, search, t_lb: lower, informed })
+        Ok(Self { params: *params, search, t_lb: lower, informed, shortcuts: (0, 0) })
     }
 
     fn search(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) -> Flow {
@@ -137,11 +151,22 @@ impl IstDbRrt {
     /// One round; a connection is repaired on the fixed grid, offered to the
     /// context, and (in an anytime run) shortened with free time.
     fn iteration(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) {
-        let p = &self.params;
+        let p = self.params;
+        let before = ctx.best_steps();
+        if p.shortcut_every > 0
+            && ctx.anytime()
+            && before.is_some()
+            && ctx.iterations().is_multiple_of(p.shortcut_every as u64)
+        {
+            self.shortcut(ctx, rng);
+            if ctx.best_steps() != before {
+                self.improved(ctx, rng);
+            }
+            return;
+        }
         let Some((fi, ri)) = self.search.sampled_round(ctx, rng) else { return };
         let trees = &self.search.trees;
         let guess = assemble(ctx.model(), ctx.library(), &trees.forward, fi, &trees.reverse, ri);
-        let before = ctx.best_steps();
         let repaired = repair(ctx, &guess, p.ddp_max_iter);
         // A connection fails when its repair fails or the checker refuses the result.
         if repaired.as_deref().and_then(|controls| ctx.accept(controls)).is_none() {
@@ -149,24 +174,70 @@ impl IstDbRrt {
         }
         let Some(controls) = repaired else { return };
         // Free time from the repaired connection, whether or not it improved
-        // on its own: its shortened form may.
-        if ctx.anytime() && p.free_time_rounds > 0 && !ctx.time_is_up() {
+        // on its own: its shortened form may. Only once a solution exists, so
+        // that an anytime run is the first-solution run until its first
+        // solution (free time from a refused connection costs DDP rounds the
+        // search needs: on the unicycle2 lane switch a repair takes ~1 s).
+        if ctx.anytime() && p.free_time_rounds > 0 && ctx.best().is_some() && !ctx.time_is_up() {
             let start = ctx.best().filter(|_| ctx.best_steps() != before).map(|b| b.controls().to_vec());
             let from = start.unwrap_or(controls);
             if let Some(shorter) = free_time(ctx, &from, p.free_time_rounds) {
                 ctx.accept(&shorter);
             }
         }
-        if ctx.best_steps() != before
-            && let Some(best) = ctx.best()
-        {
-            // New goal roots only where an arrival can improve: in [T_lb, c*).
-            let cost = best.cost();
-            if p.prune_trees == 1 {
-                self.prune(ctx);
+        if ctx.best_steps() != before {
+            self.improved(ctx, rng);
+        }
+    }
+
+    /// After a new best solution: the trees are pruned to what can still
+    /// improve on it, and new goal roots go only where an arrival can
+    /// improve, in `[T_lb, c*)`.
+    fn improved(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) {
+        let Some(cost) = ctx.best().map(|b| b.cost()) else { return };
+        if self.params.prune_trees == 1 {
+            self.prune(ctx);
+        }
+        let lower = ctx.window_bounds().0.max(self.t_lb).min(cost);
+        ctx.add_goal_roots(&mut self.search.trees.reverse, lower, cost, rng);
+    }
+
+    /// One shortcut of the best solution (`K` steps): a stretch from step
+    /// `i` to step `j` (uniform, `j >= i + 2`) is replaced by `m` steps,
+    /// uniform between the model's lower-bound time from state `i` to state
+    /// `j` and `j - i - 1` (no DDP call when that range is empty), the guess
+    /// is repaired on the fixed grid, offered to the context and, when
+    /// accepted, shortened with free time. The trees cannot shorten a
+    /// solution whose parts free time has already tightened (their nodes
+    /// keep the unshortened times); a shortcut works on the solution itself.
+    fn shortcut(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) {
+        let p = &self.params;
+        let Some(best) = ctx.best() else { return };
+        let (model, k) = (ctx.model(), best.steps());
+        if k < 3 {
+            return;
+        }
+        let nx = model.nx();
+        let i = index(rng, k - 1);
+        let j = i + 2 + index(rng, k - i - 1);
+        let (a, b) = (&best.states()[i * nx..(i + 1) * nx], &best.states()[j * nx..(j + 1) * nx]);
+        let m_min = ((model.lower_bound_time(a, b) / model.dt()).ceil() as usize).max(1);
+        if m_min >= j - i {
+            return;
+        }
+        let m = m_min + index(rng, j - i - m_min);
+        let guess = shortcut_guess(model, best.states(), best.controls(), (i, j), m);
+        self.shortcuts.0 += 1;
+        let Some(controls) = repair(ctx, &guess, p.ddp_max_iter) else { return };
+        if ctx.accept(&controls).is_none() {
+            return;
+        }
+        self.shortcuts.1 += 1;
+        if p.free_time_rounds > 0 && !ctx.time_is_up() {
+            let from = ctx.best().map(|b| b.controls().to_vec()).unwrap_or(controls);
+            if let Some(shorter) = free_time(ctx, &from, p.free_time_rounds) {
+                ctx.accept(&shorter);
             }
-            let lower = ctx.window_bounds().0.max(self.t_lb).min(cost);
-            ctx.add_goal_roots(&mut self.search.trees.reverse, lower, cost, rng);
         }
     }
 

@@ -131,3 +131,43 @@ fn ist_db_rrt_trees_hold_only_nodes_that_can_improve() {
     assert!(solved >= 6, "solved {solved} of 8 runs");
     assert!(hopeless_without > 0, "without pruning the trees keep hopeless nodes (the check can fail)");
 }
+
+/// IST-Db-RRT's shortcuts act only after the first solution (which is the
+/// same with and without them, so first-solution runs are unchanged), are
+/// accepted on the rooms, and leave cheaper solutions on the same seeds and
+/// iteration budget than the trees alone.
+#[test]
+fn ist_db_rrt_shortcuts_shorten_the_incumbent() {
+    let (mut accepted, mut compared) = (0, 0);
+    let (mut with, mut without) = (0.0, 0.0);
+    for room in ["empty", "revolving_door"] {
+        let sc = scenario(room);
+        let lib = library(&sc, 300);
+        let problem = Problem { scenario: &sc, model: sc.model(), library: &lib };
+        for seed in 0..4 {
+            let mut runs = Vec::new();
+            for every in [0.0, 200.0] {
+                let mut planner = StrategyPlanner::<IstDbRrt>::default();
+                planner.set_param("shortcut_every", every).unwrap();
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                let (out, ist) = planner.run(&problem, &Termination::iterations(15_000), &mut rng);
+                let shortcuts = ist.expect("a valid problem is searched").shortcuts;
+                if every == 0.0 {
+                    assert_eq!(shortcuts, (0, 0), "{room}, seed {seed}: shortcuts made while turned off");
+                }
+                runs.push((out, shortcuts));
+            }
+            let [(off, _), (on, (_, ok))] = &runs[..] else { unreachable!() };
+            let first = |o: &Outcome| o.solutions().first().map(|s| (s.steps(), s.controls().to_vec()));
+            assert_eq!(first(off), first(on), "{room}, seed {seed}: the first solution depends on shortcuts");
+            if let (Some(a), Some(b)) = (off.best(), on.best()) {
+                compared += 1;
+                (without, with) = (without + a.cost(), with + b.cost());
+            }
+            accepted += ok;
+        }
+    }
+    assert!(compared >= 6, "only {compared} of 8 pairs solved");
+    assert!(accepted > 0, "no shortcut was ever accepted");
+    assert!(with < without, "shortcuts left a total best cost of {with} s against {without} s without them");
+}

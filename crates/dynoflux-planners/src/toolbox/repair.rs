@@ -133,6 +133,28 @@ pub(crate) fn assemble(
     g
 }
 
+/// A shortcut of a grid trajectory (`states`, `(K + 1) * nx`; `controls`,
+/// `K * nu`): its steps `i..j` are replaced by `m < j - i` steps
+/// interpolated from state `i` to state `j` (neutral controls), and the rest
+/// follows unchanged, `j - i - m` steps earlier. The guess is gapped where
+/// the stretch and the shifted tail do not fit the dynamics or the moving
+/// obstacles; [`repair`] closes the gaps.
+pub(crate) fn shortcut_guess(
+    model: &dyn Dynamics,
+    states: &[f64],
+    controls: &[f64],
+    (i, j): (usize, usize),
+    m: usize,
+) -> Guess {
+    let (nx, nu) = (model.nx(), model.nu());
+    debug_assert!(i < j && m < j - i && (j + 1) * nx <= states.len());
+    let mut g = Guess { states: states[..(i + 1) * nx].to_vec(), controls: controls[..i * nu].to_vec() };
+    g.push_interpolated(model, &states[i * nx..(i + 1) * nx], &states[j * nx..(j + 1) * nx], m);
+    g.states.extend_from_slice(&states[(j + 1) * nx..]);
+    g.controls.extend_from_slice(&controls[j * nu..]);
+    g
+}
+
 /// Repairs `guess` with the DDP (collision costs with the obstacles at each
 /// node's time, at most `max_iter` iterations) and returns its controls,
 /// not yet checked: hand them to [`PlanningContext::accept`]. Counts the
@@ -224,5 +246,33 @@ pub(crate) fn free_time(ctx: &mut PlanningContext<'_>, controls: &[f64], rounds:
     match result.outcome {
         dynoflux_ddp::FreeTimeOutcome::Shortened(s) => Some(s.controls),
         dynoflux_ddp::FreeTimeOutcome::Kept(_) => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use dynoflux_dynamics::RobotKind;
+
+    use super::shortcut_guess;
+
+    /// The shortcut keeps the prefix up to `i` and the tail from `j`, puts
+    /// `m` steps between them that end exactly on state `j`, and has
+    /// `j - i - m` fewer steps and controls.
+    #[test]
+    fn a_shortcut_guess_keeps_both_ends_and_drops_the_steps() {
+        let model = RobotKind::Unicycle1.model();
+        let (nx, nu) = (model.nx(), model.nu());
+        let controls: Vec<f64> = (0..20).flat_map(|k| [0.3, 0.1 * (k as f64).sin()]).collect();
+        let states = model.rollout(&[0.0, 0.0, 0.0], &controls);
+        let (i, j, m) = (4, 15, 6);
+        let g = shortcut_guess(model.as_ref(), &states, &controls, (i, j), m);
+        assert_eq!(g.states.len(), states.len() - (j - i - m) * nx);
+        assert_eq!(g.controls.len(), controls.len() - (j - i - m) * nu);
+        assert_eq!(g.states[..(i + 1) * nx], states[..(i + 1) * nx]);
+        let end = model.distance(&g.states[(i + m) * nx..(i + m + 1) * nx], &states[j * nx..(j + 1) * nx]);
+        assert!(end < 1e-12, "the stretch ends {end} from state j");
+        assert_eq!(g.states[(i + m + 1) * nx..], states[(j + 1) * nx..]);
+        assert_eq!(g.controls[(i + m) * nu..], controls[j * nu..]);
+        assert_eq!(g.controls[..i * nu], controls[..i * nu]);
     }
 }
