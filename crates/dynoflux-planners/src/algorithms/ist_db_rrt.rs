@@ -148,8 +148,10 @@ impl Strategy for IstDbRrt {
 }
 
 impl IstDbRrt {
-    /// One round; a connection is repaired on the fixed grid, offered to the
-    /// context, and (in an anytime run) shortened with free time.
+    /// One round: every `shortcut_every`-th round of an anytime run with a
+    /// solution is a shortcut; any other is a sampled round whose connection
+    /// is repaired on the fixed grid, offered to the context, and (in an
+    /// anytime run with a solution) shortened with free time.
     fn iteration(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) {
         let p = self.params;
         let before = ctx.best_steps();
@@ -178,12 +180,9 @@ impl IstDbRrt {
         // that an anytime run is the first-solution run until its first
         // solution (free time from a refused connection costs DDP rounds the
         // search needs: on the unicycle2 lane switch a repair takes ~1 s).
-        if ctx.anytime() && p.free_time_rounds > 0 && ctx.best().is_some() && !ctx.time_is_up() {
+        if ctx.anytime() && ctx.best().is_some() {
             let start = ctx.best().filter(|_| ctx.best_steps() != before).map(|b| b.controls().to_vec());
-            let from = start.unwrap_or(controls);
-            if let Some(shorter) = free_time(ctx, &from, p.free_time_rounds) {
-                ctx.accept(&shorter);
-            }
+            self.offer_free_time(ctx, &start.unwrap_or(controls));
         }
         if ctx.best_steps() != before {
             self.improved(ctx, rng);
@@ -229,15 +228,19 @@ impl IstDbRrt {
         let guess = shortcut_guess(model, best.states(), best.controls(), (i, j), m);
         self.shortcuts.0 += 1;
         let Some(controls) = repair(ctx, &guess, p.ddp_max_iter) else { return };
-        if ctx.accept(&controls).is_none() {
+        let Some(accepted) = ctx.accept(&controls) else { return };
+        self.shortcuts.1 += 1;
+        self.offer_free_time(ctx, accepted.controls());
+    }
+
+    /// Shortens `controls` with free time (`free_time_rounds` rounds, none
+    /// after the time limit) and offers the result to the context.
+    fn offer_free_time(&self, ctx: &mut PlanningContext<'_>, controls: &[f64]) {
+        if self.params.free_time_rounds == 0 || ctx.time_is_up() {
             return;
         }
-        self.shortcuts.1 += 1;
-        if p.free_time_rounds > 0 && !ctx.time_is_up() {
-            let from = ctx.best().map(|b| b.controls().to_vec()).unwrap_or(controls);
-            if let Some(shorter) = free_time(ctx, &from, p.free_time_rounds) {
-                ctx.accept(&shorter);
-            }
+        if let Some(shorter) = free_time(ctx, controls, self.params.free_time_rounds) {
+            ctx.accept(&shorter);
         }
     }
 
