@@ -451,11 +451,16 @@ impl<'p> PlanningContext<'p> {
     }
 
     /// Counts a failed repair of a connection in the window
-    /// ([`TimeWindow::count_failure`] with `limit`); when that grows the
-    /// window, adds goal roots in the new part of it to `reverse`.
-    pub(crate) fn count_window_failure(&mut self, limit: u64, reverse: &mut SpaceTimeTree, rng: &mut ChaCha8Rng) {
+    /// ([`TimeWindow::count_failure`] with `limit` and `backoff`); when that
+    /// grows the window, adds goal roots in the new part of it to `reverse`.
+    pub(crate) fn count_window_failure(
+        &mut self,
+        (limit, backoff): (u64, u64),
+        reverse: &mut SpaceTimeTree,
+        rng: &mut ChaCha8Rng,
+    ) {
         let window = self.window.as_mut().expect("the planner opened a time window");
-        if let Some((before, upper)) = window.count_failure(limit) {
+        if let Some((before, upper)) = window.count_failure(limit, backoff) {
             self.add_goal_roots(reverse, before, upper, rng);
         }
     }

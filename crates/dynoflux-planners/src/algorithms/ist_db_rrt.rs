@@ -7,16 +7,22 @@
 //!    [`BOUND_RESOLUTION`]); the goal window opens at
 //!    `T_lb` instead of the model's heuristic `t_lb(start, goal)`, so goal
 //!    roots are never placed at arrival times no trajectory can reach, and a
-//!    late feasible window (Wait, Elevator) is where the window starts. A
+//!    late feasible window (Wait, Elevator) is where the window starts; its
+//!    first upper bound is never below ST-Db-RRT's (`T_lb` is a bound to the
+//!    goal region, the model's `t_lb` is centre to centre, so the two can
+//!    come in either order; `TimeWindow::with_lower`). A
 //!    lower bound can also lie well below the times the robot can really
 //!    make (a second-order robot that must brake, wait and start again):
 //!    then the trees meet often inside the window and every repaired
 //!    connection fails (the DDP does not converge, or the checker refuses
 //!    its result), each costing a DDP solve, so the batch of `b` samples
 //!    that would grow the window takes minutes. So before the first
-//!    solution, every `grow_after_failures` failed connections also grow
-//!    the window by `f` (with new goal roots in the new part), as an
-//!    exhausted batch does. After a solution of cost `c*` the window is
+//!    solution, `grow_after_failures` failed connections also grow the
+//!    window by `f` (with new goal roots in the new part), as an exhausted
+//!    batch does, and each such growth multiplies the failures the next one
+//!    needs by `failure_backoff` (failures can have other causes: on the
+//!    unicycle2 lane switch the checker refuses repairs in a window that
+//!    does hold feasible arrivals). After a solution of cost `c*` the window is
 //!    `[T_lb, c*)`.
 //! 2. **Free-time repair.** Once a solution exists, every repaired
 //!    connection is shortened by the DDP with per-step time scales
@@ -80,6 +86,9 @@ crate::parameters! {
         /// solution after which the window grows by `f`; 0: only exhausted batches grow it, as in
         /// ST-Db-RRT.
         grow_after_failures: usize = ParamSpec::new("connections", 3.0, 0.0, 1000.0),
+        /// After each growth by failed connections the number of failures the next one needs is
+        /// multiplied by this; 1 keeps it at `grow_after_failures`.
+        failure_backoff: usize = ParamSpec::new("factor", 4.0, 1.0, 100.0),
         /// 1: the window opens at the certified bound `T_lb`; 0: at the model's `t_lb(start, goal)`, as
         /// in ST-Db-RRT (an ablation of the first extension).
         bound_window: usize = ParamSpec::new("on/off", 1.0, 0.0, 1.0),
@@ -172,7 +181,11 @@ impl IstDbRrt {
         let repaired = repair(ctx, &guess, p.ddp_max_iter);
         // A connection fails when its repair fails or the checker refuses the result.
         if repaired.as_deref().and_then(|controls| ctx.accept(controls)).is_none() {
-            ctx.count_window_failure(p.grow_after_failures as u64, &mut self.search.trees.reverse, rng);
+            ctx.count_window_failure(
+                (p.grow_after_failures as u64, p.failure_backoff as u64),
+                &mut self.search.trees.reverse,
+                rng,
+            );
         }
         let Some(controls) = repaired else { return };
         // Free time from the repaired connection, whether or not it improved

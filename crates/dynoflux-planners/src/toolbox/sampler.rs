@@ -34,6 +34,8 @@ pub(crate) struct TimeWindow {
     drawn: u64,
     /// Failed repairs since the window last grew (see [`TimeWindow::count_failure`]).
     failures: u64,
+    /// Growths caused by failed repairs so far (see [`TimeWindow::count_failure`]).
+    failure_growths: u32,
     solved: bool,
 }
 
@@ -58,16 +60,22 @@ impl TimeWindow {
             horizon: f64::INFINITY,
             drawn: 0,
             failures: 0,
+            failure_growths: 0,
             solved: false,
         }
     }
 
     /// The same window opened at `lower` \[s\] instead of the model's
     /// `t_lb(start, goal)` (an informed planner's certified arrival-time
-    /// bound); the upper bound starts at `factor * max(lower, 1)`.
+    /// bound); the upper bound starts at `factor * max(lower, 1)`, or where
+    /// the model's window has it if that is later. A certified bound to the
+    /// goal *region* can lie below the model's centre-to-centre `t_lb` (the
+    /// unicycle1 revolving door: 8.2 s against 8.8 s), and a window topped
+    /// below the model's would then hold fewer of the feasible arrivals than
+    /// ST-Db-RRT's first window.
     pub(crate) fn with_lower(mut self, lower: f64) -> Self {
         self.lower = lower;
-        self.upper = self.factor * lower.max(1.0);
+        self.upper = self.upper.max(self.factor * lower.max(1.0));
         self
     }
 
@@ -94,19 +102,31 @@ impl TimeWindow {
     }
 
     /// Counts one failed repair of a connection inside the window; after
-    /// `limit` of them since the window last grew (and before a solution),
-    /// the window grows as if its batch were exhausted and `Some((old,
-    /// new))` is returned. `limit = 0` never grows. An informed planner's
-    /// rule: a window opened at a certified lower bound may lie wholly below
-    /// the arrival times the robot can really make, and there the trees meet
-    /// often but every repair fails, which makes samples (and so the batch)
-    /// slow.
-    pub(crate) fn count_failure(&mut self, limit: u64) -> Option<(f64, f64)> {
+    /// `limit * backoff^g` of them since the window last grew, where `g` is
+    /// the number of growths failures have caused so far (and before a
+    /// solution), the window grows as if its batch were exhausted and
+    /// `Some((old, new))` is returned. `limit = 0` never grows; `backoff =
+    /// 1` keeps the limit constant. An informed planner's rule: a window
+    /// opened at a certified lower bound may lie wholly below the arrival
+    /// times the robot can really make, and there the trees meet often but
+    /// every repair fails, which makes samples (and so the batch) slow. The
+    /// backoff keeps failures that have another cause (hard repairs in a
+    /// window that does hold feasible arrivals) from growing the window to
+    /// the horizon in a few seconds.
+    pub(crate) fn count_failure(&mut self, limit: u64, backoff: u64) -> Option<(f64, f64)> {
         if limit == 0 || self.solved {
             return None;
         }
         self.failures += 1;
-        if self.failures >= limit { self.grow() } else { None }
+        let needed = limit.saturating_mul(backoff.max(1).saturating_pow(self.failure_growths));
+        if self.failures < needed {
+            return None;
+        }
+        let grown = self.grow();
+        if grown.is_some() {
+            self.failure_growths += 1;
+        }
+        grown
     }
 
     /// Grows the upper bound by `factor` (capped at the horizon) and starts a
@@ -193,23 +213,56 @@ mod tests {
         let (start, goal) = ([0.0, 0.0, 0.0], [4.0, 0.0, 0.0]);
         let mut w = TimeWindow::new(m.as_ref(), &start, &goal, 1000, 2.0);
         assert_eq!(w.upper, 16.0);
-        assert_eq!(w.count_failure(0), None, "a limit of 0 never grows");
-        assert_eq!(w.count_failure(3), None);
-        assert_eq!(w.count_failure(3), None);
-        assert_eq!(w.count_failure(3), Some((16.0, 32.0)), "the third failure grows the window");
+        assert_eq!(w.count_failure(0, 1), None, "a limit of 0 never grows");
+        assert_eq!(w.count_failure(3, 1), None);
+        assert_eq!(w.count_failure(3, 1), None);
+        assert_eq!(w.count_failure(3, 1), Some((16.0, 32.0)), "the third failure grows the window");
         // A growth by the batch starts the failure count again.
-        w.count_failure(3);
-        w.count_failure(3);
+        w.count_failure(3, 1);
+        w.count_failure(3, 1);
         for _ in 0..999 {
             assert_eq!(w.count_sample(), None);
         }
         assert_eq!(w.count_sample(), Some((32.0, 64.0)));
-        assert_eq!(w.count_failure(3), None, "the count restarted at the batch's growth");
+        assert_eq!(w.count_failure(3, 1), None, "the count restarted at the batch's growth");
         w.tighten(20.0);
         for _ in 0..10 {
-            assert_eq!(w.count_failure(1), None, "no growth after a solution");
+            assert_eq!(w.count_failure(1, 1), None, "no growth after a solution");
         }
         assert_eq!(w.upper, 20.0);
+    }
+
+    #[test]
+    fn each_growth_by_failures_multiplies_the_next_limit_by_the_backoff() {
+        let m = RobotKind::Unicycle1.model();
+        let (start, goal) = ([0.0, 0.0, 0.0], [4.0, 0.0, 0.0]);
+        let mut w = TimeWindow::new(m.as_ref(), &start, &goal, 1_000_000, 2.0);
+        // Limit 2, backoff 3: growths after 2, then 6, then 18 more failures.
+        let mut at = Vec::new();
+        for i in 1..=40 {
+            if w.count_failure(2, 3).is_some() {
+                at.push(i);
+            }
+        }
+        assert_eq!(at, vec![2, 8, 26]);
+        assert_eq!(w.upper, 16.0 * 8.0);
+        // Backoff 1 is the constant limit.
+        let mut w = TimeWindow::new(m.as_ref(), &start, &goal, 1_000_000, 2.0);
+        let grown = (0..12).filter(|_| w.count_failure(3, 1).is_some()).count();
+        assert_eq!(grown, 4);
+    }
+
+    #[test]
+    fn an_informed_lower_bound_never_lowers_the_first_upper_bound() {
+        let m = RobotKind::Unicycle1.model();
+        let (start, goal) = ([0.0, 0.0, 0.0], [4.0, 0.0, 0.0]);
+        // The model's window is [8, 13.6].
+        let below = TimeWindow::new(m.as_ref(), &start, &goal, 50, 1.7).with_lower(7.5);
+        assert_eq!(below.lower, 7.5);
+        assert!((below.upper - 13.6).abs() < 1e-12, "a bound below t_lb keeps the model's top");
+        let above = TimeWindow::new(m.as_ref(), &start, &goal, 50, 1.7).with_lower(20.0);
+        assert_eq!(above.lower, 20.0);
+        assert!((above.upper - 34.0).abs() < 1e-12, "a bound above t_lb opens [T, f T]");
     }
 
     #[test]
