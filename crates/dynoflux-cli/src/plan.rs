@@ -14,7 +14,7 @@ use rand_chacha::rand_core::SeedableRng;
 pub(crate) struct Args {
     /// The scenario file (TOML).
     scenario: PathBuf,
-    /// The planner (naive-db-rrt, st-db-rrt, st-gbrrt, kist).
+    /// The planner (naive-db-rrt, st-db-rrt, st-gbrrt, kist, ist-db-rrt).
     #[arg(long, default_value = "st-db-rrt")]
     planner: String,
     /// Seed of the run's ChaCha8 generator.

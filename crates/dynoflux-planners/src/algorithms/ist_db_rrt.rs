@@ -4,26 +4,30 @@
 //! 1. **Informed arrival times.** Once per run (its time counts towards
 //!    t_1) the certified arrival-time bound `T_lb` of the instance is
 //!    computed (`dynoflux_scenario::bound`, at the coarser
-//!    [`BOUND_RESOLUTION`]); the goal window opens at
-//!    `T_lb` instead of the model's heuristic `t_lb(start, goal)`, so goal
-//!    roots are never placed at arrival times no trajectory can reach, and a
-//!    late feasible window (Wait, Elevator) is where the window starts; its
-//!    first upper bound is never below ST-Db-RRT's (`T_lb` is a bound to the
-//!    goal region, the model's `t_lb` is centre to centre, so the two can
-//!    come in either order; `TimeWindow::with_lower`). A
-//!    lower bound can also lie well below the times the robot can really
-//!    make (a second-order robot that must brake, wait and start again):
-//!    then the trees meet often inside the window and every repaired
-//!    connection fails (the DDP does not converge, or the checker refuses
-//!    its result), each costing a DDP solve, so the batch of `b` samples
-//!    that would grow the window takes minutes. So before the first
-//!    solution, `grow_after_failures` failed connections also grow the
+//!    [`BOUND_RESOLUTION`]); the goal window opens at `max(T_lb, t_lb)`
+//!    instead of the model's heuristic `t_lb(start, goal)` alone. A goal
+//!    root is the goal state itself, so both bound its time: `T_lb` bounds
+//!    the arrival in the goal region, `t_lb` is centre to centre and is the
+//!    larger on the instances where the bound sees no obstacle in the way
+//!    (the revolving doors: 8.2 s against 8.8 s). Where `T_lb` is larger it
+//!    lifts the window above ST-Db-RRT's: goal roots are never placed at
+//!    arrival times no trajectory can reach, and a late feasible window
+//!    (Wait, Elevator) is where the search starts. A lifted window can
+//!    also lie well below the times the robot can really make (a
+//!    second-order robot that must brake, wait and start again): then the
+//!    trees meet often inside the window and every repaired connection
+//!    fails (the DDP does not converge, or the checker refuses its result),
+//!    each costing a DDP solve, so the batch of `b` samples that would grow
+//!    the window takes minutes. So before the first solution, in a lifted
+//!    window only, `grow_after_failures` failed connections also grow the
 //!    window by `f` (with new goal roots in the new part), as an exhausted
 //!    batch does, and each such growth multiplies the failures the next one
-//!    needs by `failure_backoff` (failures can have other causes: on the
-//!    unicycle2 lane switch the checker refuses repairs in a window that
-//!    does hold feasible arrivals). After a solution of cost `c*` the window is
-//!    `[T_lb, c*)`.
+//!    needs by `failure_backoff`. In a window that is ST-Db-RRT's, failures
+//!    have other causes (on the unicycle2 lane switch the checker refuses
+//!    repairs in a window that does hold feasible arrivals) and only the
+//!    batch grows it, so there the search is ST-Db-RRT's until its first
+//!    solution. After a solution of cost `c*` new goal roots lie in
+//!    `[max(T_lb, t_lb), c*)`.
 //! 2. **Free-time repair.** Once a solution exists, every repaired
 //!    connection is shortened by the DDP with per-step time scales
 //!    (`toolbox::repair::free_time`), resampled onto the model's grid and
@@ -73,8 +77,8 @@ crate::parameters! {
         /// Primitive expansion of both trees; `delta` also bounds the gap where the trees meet.
         primitives: PrimitiveParams = PrimitiveParams::DEFAULT,
         #[group]
-        /// Space-time sampling, with ST-Db-RRT's b = 12 000 samples per batch; the window opens at the
-        /// certified arrival-time bound.
+        /// Space-time sampling, with ST-Db-RRT's b = 12 000 samples per batch; the window opens at
+        /// `max(T_lb, t_lb(start, goal))` (`bound_window`).
         space_time: SpaceTimeParams = SpaceTimeParams { batch: 12000, ..SpaceTimeParams::DEFAULT },
         /// Most expansions of one Connect.
         connect_steps: usize = CONNECT_STEPS,
@@ -83,14 +87,14 @@ crate::parameters! {
         /// Rounds of each free-time repair (each shortens by at most half); 0 turns free time off.
         free_time_rounds: usize = ParamSpec::new("rounds", 3.0, 0.0, 10.0),
         /// Failed connections (the repair failed, or the checker refused its result) before the first
-        /// solution after which the window grows by `f`; 0: only exhausted batches grow it, as in
-        /// ST-Db-RRT.
+        /// solution after which a window lifted by `T_lb` grows by `f`; 0: only exhausted batches grow
+        /// it, as in ST-Db-RRT (and as in any window `T_lb` did not lift).
         grow_after_failures: usize = ParamSpec::new("connections", 3.0, 0.0, 1000.0),
         /// After each growth by failed connections the number of failures the next one needs is
         /// multiplied by this; 1 keeps it at `grow_after_failures`.
         failure_backoff: usize = ParamSpec::new("factor", 4.0, 1.0, 100.0),
-        /// 1: the window opens at the certified bound `T_lb`; 0: at the model's `t_lb(start, goal)`, as
-        /// in ST-Db-RRT (an ablation of the first extension).
+        /// 1: the window opens at `max(T_lb, t_lb(start, goal))` with the certified bound `T_lb`; 0: at
+        /// the model's `t_lb(start, goal)`, as in ST-Db-RRT (an ablation of the first extension).
         bound_window: usize = ParamSpec::new("on/off", 1.0, 0.0, 1.0),
         /// 1: after each new solution the nodes that can no longer improve on it are removed from both
         /// trees (with their subtrees); 0: they stay and only new nodes are pruned (an ablation).
@@ -118,8 +122,12 @@ const BOUND_RESOLUTION: BoundOptions =
 pub struct IstDbRrt {
     params: IstDbRrtParams,
     pub(crate) search: Bidirectional,
-    /// The certified arrival-time bound `T_lb` \[s\] (capped at the horizon).
-    t_lb: f64,
+    /// The window's lower end \[s\]: `max(T_lb, t_lb(start, goal))` with the
+    /// certified bound `T_lb` (capped at the horizon), `t_lb` without.
+    pub(crate) t_lb: f64,
+    /// Whether `T_lb` lifted the window above ST-Db-RRT's (`T_lb > t_lb`);
+    /// only then do failed connections grow it.
+    pub(crate) lifted: bool,
     /// The lower bound on the time to the goal that prunes the trees.
     pub(crate) informed: Informed,
     /// Shortcuts repaired (a DDP call made) and accepted as a new best solution.
@@ -135,15 +143,22 @@ impl Strategy for IstDbRrt {
         let horizon = params.space_time.horizon;
         let bound = arrival_lower_bound(scenario, &BoundOptions { horizon, ..BOUND_RESOLUTION });
         // An unreachable goal leaves nothing to search but the horizon itself.
-        let lower = bound.t_lb.min(horizon);
+        let certified = bound.t_lb.min(horizon);
+        // A goal root is the goal state itself, so the model's centre-to-centre
+        // `t_lb` bounds its time as well as `T_lb` (a bound to the goal region)
+        // does, and the larger of the two is the window's lower end.
+        let heuristic = model.lower_bound_time(ctx.start(), ctx.goal());
+        let informed_window = params.bound_window == 1;
+        let lifted = informed_window && certified > heuristic;
+        let lower = if informed_window { certified.max(heuristic) } else { heuristic };
         let mut trees = TreePair::new(SpaceTimeMetric::new(model, params.space_time.lambda, true), model, ctx.start());
-        ctx.open_window_at(&params.space_time, &mut trees.reverse, rng, (params.bound_window == 1).then_some(lower));
+        ctx.open_window_at(&params.space_time, &mut trees.reverse, rng, informed_window.then_some(lower));
         let relax = Relaxation::of(scenario);
         let informed =
             Informed { goal: [ctx.goal()[0], ctx.goal()[1]], goal_radius: relax.goal_radius, speed: relax.speed };
         let expansion = PrimitiveExpansion::new(&params.primitives).with_pruning(informed);
         let search = Bidirectional::new(trees, expansion, &params.primitives, params.connect_steps);
-        Ok(Self { params: *params, search, t_lb: lower, informed, shortcuts: (0, 0) })
+        Ok(Self { params: *params, search, t_lb: lower, lifted, informed, shortcuts: (0, 0) })
     }
 
     fn search(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) -> Flow {
@@ -181,11 +196,8 @@ impl IstDbRrt {
         let repaired = repair(ctx, &guess, p.ddp_max_iter);
         // A connection fails when its repair fails or the checker refuses the result.
         if repaired.as_deref().and_then(|controls| ctx.accept(controls)).is_none() {
-            ctx.count_window_failure(
-                (p.grow_after_failures as u64, p.failure_backoff as u64),
-                &mut self.search.trees.reverse,
-                rng,
-            );
+            let limit = if self.lifted { p.grow_after_failures as u64 } else { 0 };
+            ctx.count_window_failure((limit, p.failure_backoff as u64), &mut self.search.trees.reverse, rng);
         }
         let Some(controls) = repaired else { return };
         // Free time from the repaired connection, whether or not it improved
@@ -204,7 +216,7 @@ impl IstDbRrt {
 
     /// After a new best solution: the trees are pruned to what can still
     /// improve on it, and new goal roots go only where an arrival can
-    /// improve, in `[T_lb, c*)`.
+    /// improve, in `[max(T_lb, t_lb), c*)`.
     fn improved(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) {
         let Some(cost) = ctx.best().map(|b| b.cost()) else { return };
         if self.params.prune_trees == 1 {

@@ -11,6 +11,7 @@ use rand_chacha::rand_core::SeedableRng;
 
 use super::ist_db_rrt::IstDbRrt;
 use super::kist::Kist;
+use super::st_db_rrt::StDbRrt;
 use super::st_gbrrt::{StGbrrt, default_r_max};
 use crate::context::Outcome;
 use crate::library::MotionLibrary;
@@ -170,4 +171,42 @@ fn ist_db_rrt_shortcuts_shorten_the_incumbent() {
     assert!(compared >= 6, "only {compared} of 8 pairs solved");
     assert!(accepted > 0, "no shortcut was ever accepted");
     assert!(with < without, "shortcuts left a total best cost of {with} s against {without} s without them");
+}
+
+/// Where the certified bound does not lift the goal window above
+/// ST-Db-RRT's (`T_lb <= t_lb(start, goal)`: the empty and revolving-door
+/// rooms, whose bound sees no obstacle in the way), IST-Db-RRT's search is
+/// ST-Db-RRT's until its first solution: the same solution after the same
+/// number of iterations. In the wait room the bound (the gate opens at
+/// 90 s) lifts the window far above the model's `t_lb`.
+#[test]
+fn ist_db_rrt_is_st_db_rrt_until_its_first_solution_where_the_bound_does_not_lift_the_window() {
+    let first_solution = Termination::iterations(20_000).or_first_solution();
+    let mut same = 0;
+    for room in ["empty", "revolving_door"] {
+        let sc = scenario(room);
+        let lib = library(&sc, 300);
+        let problem = Problem { scenario: &sc, model: sc.model(), library: &lib };
+        for seed in 0..3 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let (ist_out, ist) = StrategyPlanner::<IstDbRrt>::default().run(&problem, &first_solution, &mut rng);
+            let ist = ist.expect("a valid problem is searched");
+            assert!(!ist.lifted, "{room}: the window was lifted (lower end {} s)", ist.t_lb);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let (st_out, _) = StrategyPlanner::<StDbRrt>::default().run(&problem, &first_solution, &mut rng);
+            let first = |o: &Outcome| o.solutions().first().map(|s| (s.steps(), s.controls().to_vec()));
+            assert_eq!(first(&ist_out), first(&st_out), "{room}, seed {seed}: the first solutions differ");
+            assert_eq!(ist_out.stats().iterations, st_out.stats().iterations, "{room}, seed {seed}: iterations");
+            same += usize::from(first(&ist_out).is_some());
+        }
+    }
+    assert!(same >= 4, "only {same} of 6 runs solved, so the comparison says little");
+    let sc = scenario("wait_room");
+    let lib = library(&sc, 300);
+    let problem = Problem { scenario: &sc, model: sc.model(), library: &lib };
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let (_, ist) = StrategyPlanner::<IstDbRrt>::default().run(&problem, &Termination::iterations(1), &mut rng);
+    let ist = ist.expect("a valid problem is searched");
+    let heuristic = sc.model().lower_bound_time(sc.start(), sc.goal());
+    assert!(ist.lifted && ist.t_lb > heuristic + 50.0, "wait room: window at {} s, t_lb {heuristic} s", ist.t_lb);
 }

@@ -67,15 +67,10 @@ impl TimeWindow {
 
     /// The same window opened at `lower` \[s\] instead of the model's
     /// `t_lb(start, goal)` (an informed planner's certified arrival-time
-    /// bound); the upper bound starts at `factor * max(lower, 1)`, or where
-    /// the model's window has it if that is later. A certified bound to the
-    /// goal *region* can lie below the model's centre-to-centre `t_lb` (the
-    /// unicycle1 revolving door: 8.2 s against 8.8 s), and a window topped
-    /// below the model's would then hold fewer of the feasible arrivals than
-    /// ST-Db-RRT's first window.
+    /// bound); the upper bound starts at `factor * max(lower, 1)`.
     pub(crate) fn with_lower(mut self, lower: f64) -> Self {
         self.lower = lower;
-        self.upper = self.upper.max(self.factor * lower.max(1.0));
+        self.upper = self.factor * lower.max(1.0);
         self
     }
 
@@ -250,19 +245,6 @@ mod tests {
         let mut w = TimeWindow::new(m.as_ref(), &start, &goal, 1_000_000, 2.0);
         let grown = (0..12).filter(|_| w.count_failure(3, 1).is_some()).count();
         assert_eq!(grown, 4);
-    }
-
-    #[test]
-    fn an_informed_lower_bound_never_lowers_the_first_upper_bound() {
-        let m = RobotKind::Unicycle1.model();
-        let (start, goal) = ([0.0, 0.0, 0.0], [4.0, 0.0, 0.0]);
-        // The model's window is [8, 13.6].
-        let below = TimeWindow::new(m.as_ref(), &start, &goal, 50, 1.7).with_lower(7.5);
-        assert_eq!(below.lower, 7.5);
-        assert!((below.upper - 13.6).abs() < 1e-12, "a bound below t_lb keeps the model's top");
-        let above = TimeWindow::new(m.as_ref(), &start, &goal, 50, 1.7).with_lower(20.0);
-        assert_eq!(above.lower, 20.0);
-        assert!((above.upper - 34.0).abs() < 1e-12, "a bound above t_lb opens [T, f T]");
     }
 
     #[test]
