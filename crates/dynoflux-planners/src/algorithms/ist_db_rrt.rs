@@ -94,7 +94,8 @@ crate::parameters! {
         /// multiplied by this; 1 keeps it at `grow_after_failures`.
         failure_backoff: usize = ParamSpec::new("factor", 4.0, 1.0, 100.0),
         /// 1: the window opens at `max(T_lb, t_lb(start, goal))` with the certified bound `T_lb`; 0: at
-        /// the model's `t_lb(start, goal)`, as in ST-Db-RRT (an ablation of the first extension).
+        /// the model's `t_lb(start, goal)`, as in ST-Db-RRT, and `T_lb` bounds no goal root, before or
+        /// after a solution (an ablation of the first extension).
         bound_window: usize = ParamSpec::new("on/off", 1.0, 0.0, 1.0),
         /// 1: after each new solution the nodes that can no longer improve on it are removed from both
         /// trees (with their subtrees); 0: they stay and only new nodes are pruned (an ablation).
@@ -124,7 +125,7 @@ pub struct IstDbRrt {
     pub(crate) search: Bidirectional,
     /// The window's lower end \[s\]: `max(T_lb, t_lb(start, goal))` with the
     /// certified bound `T_lb` (capped at the horizon), `t_lb` without.
-    pub(crate) t_lb: f64,
+    pub(crate) window_lower: f64,
     /// Whether `T_lb` lifted the window above ST-Db-RRT's (`T_lb > t_lb`);
     /// only then do failed connections grow it.
     pub(crate) lifted: bool,
@@ -158,7 +159,7 @@ impl Strategy for IstDbRrt {
             Informed { goal: [ctx.goal()[0], ctx.goal()[1]], goal_radius: relax.goal_radius, speed: relax.speed };
         let expansion = PrimitiveExpansion::new(&params.primitives).with_pruning(informed);
         let search = Bidirectional::new(trees, expansion, &params.primitives, params.connect_steps);
-        Ok(Self { params: *params, search, t_lb: lower, lifted, informed, shortcuts: (0, 0) })
+        Ok(Self { params: *params, search, window_lower: lower, lifted, informed, shortcuts: (0, 0) })
     }
 
     fn search(&mut self, ctx: &mut PlanningContext<'_>, rng: &mut ChaCha8Rng) -> Flow {
@@ -222,7 +223,8 @@ impl IstDbRrt {
         if self.params.prune_trees == 1 {
             self.prune(ctx);
         }
-        let lower = ctx.window_bounds().0.max(self.t_lb).min(cost);
+        // The window's lower end never moves, so it is the one opened in `init`.
+        let lower = self.window_lower.min(cost);
         ctx.add_goal_roots(&mut self.search.trees.reverse, lower, cost, rng);
     }
 

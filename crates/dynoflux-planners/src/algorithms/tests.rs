@@ -191,7 +191,7 @@ fn ist_db_rrt_is_st_db_rrt_until_its_first_solution_where_the_bound_does_not_lif
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let (ist_out, ist) = StrategyPlanner::<IstDbRrt>::default().run(&problem, &first_solution, &mut rng);
             let ist = ist.expect("a valid problem is searched");
-            assert!(!ist.lifted, "{room}: the window was lifted (lower end {} s)", ist.t_lb);
+            assert!(!ist.lifted, "{room}: the window was lifted (lower end {} s)", ist.window_lower);
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let (st_out, _) = StrategyPlanner::<StDbRrt>::default().run(&problem, &first_solution, &mut rng);
             let first = |o: &Outcome| o.solutions().first().map(|s| (s.steps(), s.controls().to_vec()));
@@ -208,5 +208,9 @@ fn ist_db_rrt_is_st_db_rrt_until_its_first_solution_where_the_bound_does_not_lif
     let (_, ist) = StrategyPlanner::<IstDbRrt>::default().run(&problem, &Termination::iterations(1), &mut rng);
     let ist = ist.expect("a valid problem is searched");
     let heuristic = sc.model().lower_bound_time(sc.start(), sc.goal());
-    assert!(ist.lifted && ist.t_lb > heuristic + 50.0, "wait room: window at {} s, t_lb {heuristic} s", ist.t_lb);
+    assert!(
+        ist.lifted && ist.window_lower > heuristic + 50.0,
+        "wait room: window at {} s, t_lb {heuristic} s",
+        ist.window_lower
+    );
 }
