@@ -1,6 +1,8 @@
 //! Every scenario file under scenarios/ (if any exist) loads and validates,
 //! its witness (if it names one) passes the checker, and its picture is a
-//! well-formed SVG. Also the SVG of a scenario with a trajectory.
+//! well-formed SVG; so does every room of ours under tests/scenarios (the
+//! tests' rooms and the tuning rooms). Also the SVG of a scenario with a
+//! trajectory.
 
 use std::path::{Path, PathBuf};
 
@@ -59,6 +61,26 @@ fn every_suite_file_loads_and_renders() {
         }
     }
     eprintln!("checked {} scenario files", files.len());
+}
+
+#[test]
+fn every_room_under_tests_loads_and_renders() {
+    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/scenarios"));
+    let mut files = Vec::new();
+    scenario_files(&root, &mut files);
+    assert!(files.len() >= 5, "only {} rooms under {}", files.len(), root.display());
+    let mut names = std::collections::HashSet::new();
+    for path in &files {
+        let scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            scenario.name().starts_with("tests/"),
+            "{}: name {} is not under tests/",
+            path.display(),
+            scenario.name()
+        );
+        assert!(names.insert(scenario.name().to_owned()), "{}: duplicate name {}", path.display(), scenario.name());
+        assert_well_formed_svg(&render_svg(&scenario, None, &[]), 4, &path.display().to_string());
+    }
 }
 
 #[test]
