@@ -40,6 +40,15 @@ fn assert_well_formed_svg(svg: &str, panels: usize, what: &str) {
     assert_eq!(labels.len(), panels, "{what}: time labels {labels:?}");
 }
 
+/// Loads the scenario at `path`, checks that its name is not in `names`
+/// yet (and adds it), and that its picture is a well-formed SVG.
+fn load_and_render(path: &Path, names: &mut std::collections::HashSet<String>) -> Scenario {
+    let scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+    assert!(names.insert(scenario.name().to_owned()), "{}: duplicate name {}", path.display(), scenario.name());
+    assert_well_formed_svg(&render_svg(&scenario, None, &[]), 4, &path.display().to_string());
+    scenario
+}
+
 #[test]
 fn every_suite_file_loads_and_renders() {
     let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios"));
@@ -48,10 +57,7 @@ fn every_suite_file_loads_and_renders() {
     files.sort();
     let mut names = std::collections::HashSet::new();
     for path in &files {
-        let scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
-        assert!(names.insert(scenario.name().to_owned()), "{}: duplicate name {}", path.display(), scenario.name());
-        let svg = render_svg(&scenario, None, &[]);
-        assert_well_formed_svg(&svg, 4, &path.display().to_string());
+        let scenario = load_and_render(path, &mut names);
         if let Some(w) = scenario.witness_path() {
             let traj = Trajectory::load(w).unwrap_or_else(|e| panic!("{e}"));
             let report = check(&scenario, &traj);
@@ -71,15 +77,13 @@ fn every_room_under_tests_loads_and_renders() {
     assert!(files.len() >= 5, "only {} rooms under {}", files.len(), root.display());
     let mut names = std::collections::HashSet::new();
     for path in &files {
-        let scenario = Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
+        let scenario = load_and_render(path, &mut names);
         assert!(
             scenario.name().starts_with("tests/"),
             "{}: name {} is not under tests/",
             path.display(),
             scenario.name()
         );
-        assert!(names.insert(scenario.name().to_owned()), "{}: duplicate name {}", path.display(), scenario.name());
-        assert_well_formed_svg(&render_svg(&scenario, None, &[]), 4, &path.display().to_string());
     }
 }
 
